@@ -20,15 +20,15 @@ build=${BUILD_DIR:-$root/build}
 jobs=${JOBS:-$(nproc)}
 
 # To build and run.
-packages=(g++ cmake ninja-build pkg-config ccache libeigen3-dev libyaml-cpp-dev catch2 libmatio-dev
+packages=(g++ cmake ninja-build pkg-config ccache libeigen3-dev libyaml-cpp-dev catch2 libmatio-dev zlib1g-dev
           libbenchmark-dev libcli11-dev)
 if [ "$mode" != run ]; then
   # clang: the ABI header's strictest compile test and the fuzz targets (libclang-rt-14-dev: libFuzzer).
   # python3-numpy: the Python binding's tests. make: the C consumer example's Makefile.
   # slurm-wlm and munge: the sweep-on-Slurm test starts a one-node cluster (tests/slurm/; ~4 MB download).
-  # chromium and zlib1g-dev: the HTML report's browser test renders it headless and decodes the screenshot.
+  # chromium: the HTML report's browser test renders it headless (zlib decodes the screenshot).
   # abigail-tools, abi-compliance-checker, abi-dumper: the ABI gate (abi/check_abi.sh; baseline by abigail 2.2-2).
-  packages+=(clang libclang-rt-14-dev python3-numpy make slurm-wlm munge chromium zlib1g-dev
+  packages+=(clang libclang-rt-14-dev python3-numpy make slurm-wlm munge chromium
              abigail-tools abi-compliance-checker abi-dumper)
 fi
 missing=()

@@ -20,7 +20,7 @@
 #
 # Environment: FUZZ_BUILD_DIR (default build-fuzz), FUZZ_JOBS (default 2), FUZZ_TIMEOUT (seconds one input
 # may take before it counts as a hang; default 25), FUZZ_RSS_MB (resident memory limit; default 2048),
-# FUZZ_MALLOC_MB and FUZZ_MAX_ALLOC_MB (single allocations; see below), FUZZ_ARGS (more libFuzzer options),
+# FUZZ_MALLOC_MB (the largest single allocation; default the resident limit), FUZZ_ARGS (more libFuzzer options),
 # FUZZ_CMAKE_ARGS (more configure options).
 #
 # Warnings are not errors in this build (ATTITUDE_WERROR=OFF): the gcc builds enforce them, and a clang-only
@@ -40,18 +40,11 @@ fi
 build=${FUZZ_BUILD_DIR:-$root/build-fuzz}
 jobs=${FUZZ_JOBS:-2}
 timeout=${FUZZ_TIMEOUT:-25}
-# 4 GB: libmatio materialises every element a damaged .mat file declares before it reads them (one fuzzed
-# 6 KB Qualisys file holds 1.5 GB while it is read; an open finding: the readers do not yet bound it).
-rss_mb=${FUZZ_RSS_MB:-4096}
-# libmatio allocates what a damaged .mat header declares (gigabytes for a 4 KB file) before it finds the data
-# short. On a real system such a request stays virtual; under AddressSanitizer its shadow memory is resident
-# (an eighth of the request) and takes seconds to write, so the fuzz runs make malloc() fail above
-# FUZZ_MAX_ALLOC_MB (256; the largest variable of a real recording is a few MB) instead, as
-# a machine short of memory would (max_allocation_size_mb + allocator_may_return_null: C allocations return
-# NULL, which libmatio handles; a C++ `new` beyond it is still reported). libFuzzer's own limit on one
-# allocation is set above that, so that only resident memory (rss_mb) and sanitizer reports are findings.
-malloc_mb=${FUZZ_MALLOC_MB:-65536}
-max_alloc_mb=${FUZZ_MAX_ALLOC_MB:-256}
+# libFuzzer's own limits: 2 GB resident, and no single allocation above it. The MAT-file readers bound what
+# libmatio may allocate before it reads a file (framework/src/mat5_check.cpp), so a damaged .mat costs them
+# no more than a real one; anything that still asks for that much memory is a finding.
+rss_mb=${FUZZ_RSS_MB:-2048}
+malloc_mb=${FUZZ_MALLOC_MB:-$rss_mb}
 
 all=()
 for f in "$root"/tests/fuzz/fuzz_*.cpp; do
@@ -81,8 +74,7 @@ for t in "${targets[@]}"; do build_targets+=("fuzz_$t"); done
 cmake --build "$build" -j "$jobs" --target "${build_targets[@]}"
 ((build_only)) && exit 0
 
-export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1:max_allocation_size_mb=$max_alloc_mb:allocator_may_return_null=1}
-export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$root/tests/fuzz/lsan.supp:print_suppressions=0}
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:symbolize=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
 run_one() {

@@ -1,4 +1,5 @@
 #include <attitude/error.hpp>
+#include <attitude/mat5_check.hpp>
 #include <attitude/mat_file.hpp>
 
 #include <matio.h>
@@ -61,6 +62,7 @@ MatMatrix matvar_to_matrix(const matvar_t *v, const std::string &what) {
 }
 
 MatFile::MatFile(const std::string &path) : path_(path) {
+  check_mat5_file(path);  // what libmatio would be asked to allocate, bounded before it reads anything
   mat_ = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
   if (!mat_) throw Error(path + ": cannot open as a MATLAB file (missing, unreadable or not a .mat file)");
 }

@@ -1,6 +1,7 @@
 // Qualisys (QTM) MAT-file reader (see qualisys.hpp for the format and conventions).
 #include <attitude/align.hpp>
 #include <attitude/error.hpp>
+#include <attitude/mat5_check.hpp>
 #include <attitude/mat_file.hpp>
 #include <attitude/path_nocase.hpp>
 #include <attitude/qualisys.hpp>
@@ -148,6 +149,7 @@ std::size_t MocapRecording::bad_frames() const {
 }
 
 MocapRecording read_qualisys(const std::string &path, const std::string &variable, std::size_t body) {
+  check_mat5_file(path);  // what libmatio would be asked to allocate, bounded before it reads anything
   MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) throw Error(path + ": cannot open as a MATLAB file (missing, unreadable or not a .mat file)");
 

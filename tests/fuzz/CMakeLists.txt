@@ -38,12 +38,6 @@ foreach(name IN LISTS ATTITUDE_FUZZ_TARGETS)
     else()
       add_test(NAME "fuzz-replay: ${name}" COMMAND ${t} ${_inputs})
     endif()
-    if(ATTITUDE_SANITIZE)
-      # As in tools/fuzz.sh: allocations a damaged header asks of libmatio fail above 256 MB instead of making
-      # the sanitizer's shadow memory resident.
-      set_tests_properties("fuzz-replay: ${name}" PROPERTIES ENVIRONMENT
-        "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:max_allocation_size_mb=256:allocator_may_return_null=1")
-    endif()
   endif()
 endforeach()
 

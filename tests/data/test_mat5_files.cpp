@@ -1,0 +1,35 @@
+// Every MATLAB file of the shared datasets (BROAD trials, Qualisys ground truth) and the trial the project
+// ships passes the structure check that runs before libmatio (framework/src/mat5_check.cpp), well inside its
+// limits: the limits refuse damaged files, never a real recording.
+#include "support.hpp"
+
+#include <attitude/mat5_check.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <sstream>
+
+using namespace attitude;
+using namespace attitude::test;
+
+TEST_CASE("every dataset MAT-file passes the structure check, far inside its limits", "[mat5]") {
+  std::vector<std::string> files = {source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat"};
+  for (const char *dir : {"broad/mat", "tyrex/qualisys"})
+    for (const auto &e : std::filesystem::directory_iterator(dataset_file(dir)))
+      if (e.path().extension() == ".mat") files.push_back(e.path().string());
+  REQUIRE(files.size() == 10);  // 1 shipped + 3 BROAD + 6 Qualisys
+  const Mat5Limits limits;
+  std::ostringstream table;
+  for (const std::string &f : files) {
+    INFO(f);
+    const Mat5Summary s = check_mat5_file(f);
+    table << std::filesystem::path(f).filename().string() << ": " << s.variables << " variables, " << s.matrices
+          << " matrices, depth " << s.depth << ", " << s.data_bytes << " bytes\n";
+    CHECK(s.variables >= 1);
+    CHECK(s.matrices * 64 < limits.max_matrices);
+    CHECK(s.depth * 4 <= limits.max_depth);
+    CHECK(s.data_bytes * 16 < limits.max_total_bytes);
+  }
+  SUCCEED(table.str());
+}
