@@ -3,12 +3,11 @@
 // table 1-1 (data types), figure 1-7 (small data element format), "miMATRIX format" (array flags,
 // dimensions, name, then per class: real/imaginary parts, sparse ir/jc, cells, struct field names and
 // fields, object class name) and "miCOMPRESSED" (a zlib stream holding one miMATRIX element).
-#include <attitude/mat5_check.hpp>
-
 #include <zlib.h>
 
 #include <algorithm>
 #include <attitude/error.hpp>
+#include <attitude/mat5_check.hpp>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -228,7 +227,7 @@ class Checker {
 
   Mat5Summary run() {
     std::unique_ptr<std::FILE, int (*)(std::FILE *)> f(std::fopen(path_.c_str(), "rb"), &std::fclose);
-    if (!f) throw Error(path_ + ": cannot open (missing or unreadable)");
+    if (!f) throw Error(path_ + ": cannot open as a MATLAB file (missing or unreadable)");
     if (fseeko(f.get(), 0, SEEK_END) != 0) throw Error(path_ + ": cannot seek (not a regular file?)");
     const off_t size = ftello(f.get());
     if (size < 0 || fseeko(f.get(), 0, SEEK_SET) != 0) throw Error(path_ + ": cannot seek (not a regular file?)");
@@ -280,7 +279,9 @@ class Checker {
 
   void header(FileStream &file) {
     unsigned char h[128];
-    if (!file.read(h, sizeof h)) fail(file, "shorter than a MAT-file header (128 bytes)");
+    const std::string refused = path_ + ": cannot open as a MATLAB file: ";
+    if (!file.read(h, sizeof h))
+      throw Error(refused + std::to_string(file.left()) + " bytes, shorter than a MAT-file header (128 bytes)");
     // Endian indicator: the characters 'M' 'I' written as one 16-bit value in the writer's byte order.
     const bool host_little = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
     bool file_little;
@@ -289,18 +290,18 @@ class Checker {
     } else if (h[126] == 'M' && h[127] == 'I') {
       file_little = false;
     } else {
-      throw Error(path_ +
-                  ": not a MATLAB level-5 MAT-file (no endian indicator at byte 126; level-4 files are "
-                  "not supported)");
+      throw Error(refused +
+                  "not a level-5 MAT-file (no endian indicator at byte 126; level-4 files are not "
+                  "supported)");
     }
     swap_ = file_little != host_little;
     const unsigned version = file_little ? h[124] | (h[125] << 8) : (h[124] << 8) | h[125];
     if (version == 0x0200)
-      throw Error(path_ + ": a MATLAB 7.3 (HDF5) MAT-file, not supported: save it with save(..., '-v7')");
+      throw Error(refused + "a version 7.3 (HDF5) MAT-file, not supported: save it with save(..., '-v7')");
     if (version != 0x0100) {
       char hex[8];
       std::snprintf(hex, sizeof hex, "0x%04x", version);
-      throw Error(path_ + ": MAT-file version " + hex + " in the header, expected 0x0100 (level 5)");
+      throw Error(refused + "MAT-file version " + hex + " in the header, expected 0x0100 (level 5)");
     }
   }
 

@@ -221,8 +221,9 @@ TEST_CASE("mat5 check: headers of other formats are refused by name", "[mat5]") 
   CHECK_THAT(refusal(write("v9", {w.header(0x0900)})), Catch::Contains("version 0x0900"));
   Bytes no_indicator = w.header();
   no_indicator[126] = 0;
-  CHECK_THAT(refusal(write("v4", {no_indicator})), Catch::Contains("not a MATLAB level-5 MAT-file"));
-  CHECK_THAT(refusal(write("tiny", {Bytes(40, 0)})), Catch::Contains("shorter than a MAT-file header"));
+  CHECK_THAT(refusal(write("v4", {no_indicator})),
+             Catch::Contains("v4.mat: cannot open as a MATLAB file: not a level-5 MAT-file"));
+  CHECK_THAT(refusal(write("tiny", {Bytes(40, 0)})), Catch::Contains("40 bytes, shorter than a MAT-file header"));
   CHECK_THAT(refusal(attitude::test::temp_dir("mat5") + "/absent.mat"), Catch::Contains("cannot open"));
   // The readers run the check first: BROAD's reader names the damaged declaration.
   const std::string path = write("reader", {w.header(), w.compressed(w.cell("c", 100, 100, {}))});
