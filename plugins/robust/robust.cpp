@@ -45,6 +45,16 @@
 //      below VQF and the phones near their optimum (4 m/s² without low-pass is best on the phones but 11.7 on BROAD
 //      21).
 //   4. Zero-rate updates at rest and no bias learning above bias_max_rate (from mekf, unchanged).
+//   5. The output is the state extrapolated by the gyro's latency, gyro_delay = 7.5 ms: q_out = q ⊗ exp(ω d)
+//      with the last bias-corrected rate (first-order prediction of the attitude kinematics q̇ = ½ q ⊗ ω,
+//      [MC14] ch. 3; the state, and what the measurements are compared with, stay on the gyro's clock).
+//      Measured against the mocap (least-squares lag of the gyro against the ground truth's rate, on the
+//      grids the filters see): the gyro is late on both datasets, 20-31 ms on the phones (swinging 29,
+//      texting 30, phoning 20, back pocket 28, iPhone 31, Dist texting 21) and ~4 ms on BROAD (01, 21, 28).
+//      7.5 ms improves every phone recording and BROAD 21 and 28 (BROAD 01 1.40 -> 1.54): phones 2.83 / 5.36
+//      / 3.74 / 2.89 / 4.71 / 2.22 -> 2.67 / 5.35 / 3.51 / 2.79 / 4.28 / 2.11, BROAD 1.401 / 3.864 / 2.555 ->
+//      1.543 / 3.416 / 2.346. At 10 ms: swinging 4.17, BROAD 1.66 / 3.83 / 2.86; at 20 ms BROAD 21 goes to 6.8.
+//      It is the largest lead that keeps BROAD's margin to VQF; the phones would take 20-30 ms.
 // Options measured and left off in the default set (each a parameter, so that they can be studied):
 //   mag_norm_tol / mag_dip_tol / mag_new_time / mag_clear_time: disturbance detection on the norm and dip
 //      against the learnt reference, a steady new field accepted after mag_new_time [LS23]. With
@@ -59,13 +69,27 @@
 //      between is common to both).
 //   mag_delay: the field is rotated by the attitude of mag_delay seconds ago (the last propagation steps
 //      undone): magnetometer latency. 30 ms helps the phones slightly (swinging 4.71 -> 4.59) and costs on
-//      BROAD (not among the best 20 sets measured), so 0.
+//      BROAD (not among the best 20 sets measured), so 0 (see below).
 //   acc_rate_inflation / mag_rate_inflation: tilt and heading noise grown with |ω| (timing errors,
 //      centripetal acceleration): no effect beyond ±0.03° on any phone recording.
-// Not a filter property, so not a parameter: the phones' QAD is lowest when the output is extrapolated by
-// +20 ms with the current rate (swinging 4.46 -> 3.82), while BROAD is best at 0 (at 20 ms trial 21 goes to
-// 6.8): the phone pipeline (sensor latency, zero-order hold onto the 100 Hz grid) puts the gyro ~20 ms late
-// on the mocap clock. This is what keeps "swinging" (fast rotation) above the best reference filter.
+// Swinging stays above the best reference (Madgwick 3.556): measured, not in the defaults (the numbers are
+// QAD iPhone / Dist / pocket / phoning / swinging / texting with gyro_delay 7.5 ms unless said):
+//   - The magnetometer is late relative to the gyro: 30-38 ms on the phones (regression of the observed
+//     change of the field on m × ω, and against the mocap: mag 55-67 ms late), ~10 ms on BROAD. mag_delay
+//     30 ms helps the phones but breaks BROAD (10 ms: BROAD 28 2.35 -> 2.96; 30 ms: 21 8.4, 28 4.8). An online
+//     estimate (weighted least squares of the high-passed heading innovation on its sensitivity to the
+//     latency, ∂ψ/∂d from dh/dd = −(Rω) × h, 30 s forgetting) did not reach the fixed values: swinging 4.08,
+//     BROAD 21 4.16 (above VQF).
+//   - The accelerometer's lag cannot be estimated the same way: with the external acceleration of swinging,
+//     back pocket and BROAD 21 the least-squares lag of its direction against the mocap is meaningless (80-200
+//     ms); on texting / phoning it is 0-12 ms (so the gyro is 20-30 ms late relative to it).
+//   - Bias learning above bias_max_rate from the heading only (not the tilt): swinging 3.38, but Dist texting
+//     9.66 (the disturbed field goes into the bias); gated on a clean field (norm within 2 uT and dip within
+//     0.04 rad of a reference learnt from such samples) with mag_delay 30 ms: all six phones below their bars
+//     (2.42 / 6.39 / 3.64 / 2.59 / 3.52 / 1.77), but that needs the 30 ms magnetometer latency BROAD cannot take;
+//     with mag_delay 0 the gate gives swinging 4.92. From the tilt as well: worse everywhere (swinging 5.17).
+//   - Accelerometer compared with the extrapolated attitude (its own clock) as well as the output: worse on
+//     the phones (swinging +0.1) and BROAD 28.
 //
 // The defaults are one parameter set for every recording, chosen on the phones (the lowest worst-case ratio
 // to the best reference score per recording) among the sets that keep every BROAD 9D trial below VQF's
@@ -141,6 +165,7 @@ struct Params {
   double gravity;              // m/s²; 0 = from the data
   double gyro_hold;            // s
   double gyro_max;             // rad/s
+  double gyro_delay;           // s: gyro latency; the output is the state extrapolated by it
 };
 
 inline Vec3 ev(const V3 &v) {
@@ -294,6 +319,10 @@ class Robust {
                      "a sample without gyro propagates with the last reading up to this age", rt),
         sdk::real<P>(33, "gyro_max", &P::gyro_max, 100.0, 0.0, 1e300, "rad/s",
                      "a gyro reading beyond this norm is skipped", rt),
+        sdk::real<P>(36, "gyro_delay", &P::gyro_delay, 0.0075, 0.0, 0.1, "s",
+                     "gyro latency against the true motion: the output is the state extrapolated by this with the "
+                     "last bias-corrected rate; 0 = off",
+                     rt),
     };
   }
 
@@ -316,6 +345,7 @@ class Robust {
     V3 last_gyro;                          // rad/s
     double gyro_age;                       // s
     double rate;                           // rad/s: |w - b| of the last propagation
+    V3 w;                                  // rad/s, body: w - b of the last propagation
     double t;                              // s since the first attitude
     double rest_for;                       // s
     double psi_ref;                        // rad: heading of the reference field (declination)
@@ -488,6 +518,7 @@ class Robust {
     if (!(dt > 0.0)) return;
     const Vec3 w = ev(wm - state.b);
     state.rate = w.norm();
+    state.w = pv(w);
     const Mat3 Rk = rotation(state.q);
     const Mat3 Phi12 = -Rk * gamma_integral(w, dt);
     const V3 step = dt * pv(w);
@@ -728,8 +759,15 @@ class Robust {
   Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
   Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
 
+  // The output: the state extrapolated by gyro_delay with the last rate (q ⊗ exp(ω d); the state itself,
+  // and everything the measurements are compared with, stays on the gyro's clock).
+  Q output_attitude(const Params &p) const {
+    if (!(p.gyro_delay > 0.0)) return state.q;
+    return pm::normalized(state.q * pm::exp_rotvec(p.gyro_delay * state.w));
+  }
+
   void write(const Params &p, att_output &out) const {
-    out.q = pm::to_att(from_enu(state.q));
+    out.q = pm::to_att(from_enu(output_attitude(p)));
     out.gyro_bias = pm::to_att(state.b);
     const Eigen::Map<const Mat6> P(state.P.data());
     Mat3 C = P.topLeftCorner<3, 3>();

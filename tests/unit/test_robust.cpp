@@ -258,3 +258,49 @@ TEST_CASE("robust in 6-axis mode ignores the magnetometer", "[robust][filter]") 
   for (std::size_t k = 0; k < ea.size(); ++k) REQUIRE(ea[k].coeffs() == eb[k].coeffs());
   CHECK(heading_deg(ea.back(), clean.truth.back()) < 1.0);
 }
+
+// gyro_delay: the output is the state extrapolated by the gyro's latency with the last rate, and the state is
+// untouched by it. A noise-free device turns at 1 rad/s about z, then 0.8 rad/s about x, while its gyro
+// stream is delayed by d = 20 ms (two samples at 100 Hz); 6-axis with the accelerometer all but ignored, so
+// that the state is the gyro's integral. (1) The output with gyro_delay = d is the one with 0 rotated by
+// |ω| d exactly (1e-9 rad): same state, pure extrapolation. (2) The delayed gyro leaves the plain output
+// |ω| d (0.9-1.15°) behind the truth; gyro_delay = d removes that lag (mean error in the turns below a tenth
+// of it).
+TEST_CASE("robust: gyro_delay extrapolates the output by the gyro latency", "[robust][filter]") {
+  SyntheticSpec spec;
+  spec.q0 = from_euler_zyx(0.4, 0.1, -0.1);
+  spec.segments = {{2.0, Vec3::Zero()}, {6.0, Vec3(0, 0, 1.0)}, {6.0, Vec3(0.8, 0, 0)}, {2.0, Vec3::Zero()}};
+  Recording r = synthesize(spec);
+  const std::size_t lag = 2;  // samples: 20 ms
+  for (std::size_t k = r.size() - 1; k >= lag; --k) r.samples[k].gyro = r.samples[k - lag].gyro;
+  const att_init_info init = init_with_attitude(r.truth[0]);
+  const double d = 0.02;
+  const std::map<std::string, double> gyro_only = {{"mode", 1.0}, {"acc_noise", 100.0}, {"zaru_noise", 0.0}};
+  auto with_delay = [&](double v) {
+    auto p = gyro_only;
+    p["gyro_delay"] = v;
+    return p;
+  };
+  FilterInstance f0 = make_filter("robust", with_delay(0.0));
+  FilterInstance fd = make_filter("robust", with_delay(d));
+  const auto e0 = run_filter(f0, r, &init);
+  const auto ed = run_filter(fd, r, &init);
+  double worst_identity = 0, err0 = 0, errd = 0;
+  int n = 0;
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const double t = static_cast<double>(k) / spec.rate_hz;
+    const bool turning_z = t > 3.0 && t<8.0, turning_x = t> 9.0 && t < 14.0;
+    if (!turning_z && !turning_x) continue;
+    const double w = turning_z ? 1.0 : 0.8;
+    worst_identity = std::max(worst_identity, std::fabs(angle_deg(ed[k], e0[k]) / kDeg - w * d));
+    err0 += angle_deg(e0[k], r.truth[k]);
+    errd += angle_deg(ed[k], r.truth[k]);
+    ++n;
+  }
+  err0 /= n;
+  errd /= n;
+  INFO("mean error in the turns: gyro_delay 0: " << err0 << " deg, gyro_delay 20 ms: " << errd << " deg");
+  CHECK(worst_identity < 1e-9);
+  CHECK(err0 > 0.8 * 0.02 * kDeg);
+  CHECK(errd < err0 / 10.0);
+}
