@@ -191,8 +191,9 @@ MocapRecording read_qualisys(const std::string &path, const std::string &variabl
   m.frame_rate_hz = scalar_field(sv.get(), "FrameRate", what);
   if (!std::isfinite(m.frame_rate_hz) || m.frame_rate_hz <= 0.0 || m.frame_rate_hz > 1e5)
     throw Error(what + ".FrameRate: " + std::to_string(m.frame_rate_hz) + " Hz, expected a finite value in (0, 1e5]");
-  if (!std::isfinite(frames) || frames < 0.0 || frames != std::floor(frames))
-    throw Error(what + ".Frames: " + std::to_string(frames) + ", expected a non-negative integer");
+  // 2^32 frames: 2.3 years at 60 Hz (a count beyond it is a damaged file, and would not fit a size_t cast).
+  if (!std::isfinite(frames) || frames < 0.0 || frames != std::floor(frames) || frames > 4294967296.0)
+    throw Error(what + ".Frames: " + std::to_string(frames) + ", expected a non-negative integer up to 2^32");
   m.frames = static_cast<std::size_t>(frames);
 
   const std::string rb_what = what + ".RigidBodies";
