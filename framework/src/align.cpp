@@ -46,6 +46,10 @@ std::vector<double> uniform_grid(double first, double last, double rate_hz) {
   // MATLAB's colon: n = floor((last - first) / step) with a relative tolerance, values first + k * step.
   const double span = (last - first) / step;
   const double tol = 3.0 * std::numeric_limits<double>::epsilon() * std::max(std::fabs(first), std::fabs(last)) / step;
+  // 2^32 samples (497 days at 100 Hz): beyond it the timestamps are damaged (and the count would not fit the cast).
+  if (!(span + tol < 4294967296.0))
+    throw Error("alignment: " + std::to_string(first) + " s to " + std::to_string(last) + " s at " +
+                std::to_string(rate_hz) + " Hz is more than 2^32 samples (damaged timestamps?)");
   const auto n = static_cast<std::size_t>(std::floor(span + tol)) + 1;
   std::vector<double> g(n);
   for (std::size_t k = 0; k < n; ++k) g[k] = first + static_cast<double>(k) * step;

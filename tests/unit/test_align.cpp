@@ -30,6 +30,10 @@ TEST_CASE("grids follow MATLAB's colon operator", "[align]") {
   CHECK(g.size() == 1000);
   CHECK(g[999] == Approx(19.995));
   CHECK_THROWS_AS(uniform_grid(0, 1, 0), Error);
+  // Damaged timestamps: a span of 1e300 s, or 2^32 samples, is an error rather than an allocation.
+  CHECK_THROWS_WITH(uniform_grid(0, 1e300, 100), Catch::Contains("more than 2^32 samples"));
+  CHECK_THROWS_WITH(uniform_grid(0, 4294967296.0, 1), Catch::Contains("more than 2^32 samples"));
+  CHECK_THROWS_WITH(uniform_grid(0, 1, 1e300), Catch::Contains("more than 2^32 samples"));
 }
 
 TEST_CASE("the common span runs from the latest start to the earliest end", "[align]") {
