@@ -10,7 +10,7 @@ namespace {
 
 constexpr double kWidth = 960;             // px, the page's content width
 constexpr double kLeft = 66, kRight = 14;  // plot area margins
-constexpr double kTickFont = 11, kLabelFont = 12;
+constexpr double kTickFont = 11;  // px, tick and group labels
 constexpr const char *kNeutral = "#5b7083";  // bars that are not a filter's (recording statistics)
 
 std::string axis_title(const std::string &header) {
