@@ -55,6 +55,27 @@
 //      / 3.74 / 2.89 / 4.71 / 2.22 -> 2.67 / 5.35 / 3.51 / 2.79 / 4.28 / 2.11, BROAD 1.401 / 3.864 / 2.555 ->
 //      1.543 / 3.416 / 2.346. At 10 ms: swinging 4.17, BROAD 1.66 / 3.83 / 2.86; at 20 ms BROAD 21 goes to 6.8.
 //      It is the largest lead that keeps BROAD's margin to VQF; the phones would take 20-30 ms.
+//   6. The magnetometer's latency relative to the gyro estimated online (mag_latency.hpp), independently of
+//      the filter's heading: a constant world field obeys dm/dt = −ω × m in the body frame, so with a latency
+//      d, m(t) − m(t − T) = −∫ ω(s − d) × m(s) ds over a window T (mag_delay_window 50 ms). Per candidate d_k
+//      (0, 5, ..., mag_delay_max = 60 ms) the squared residual, normalised by (|m| T)², is summed with an
+//      exponential forgetting (mag_delay_memory 30 s) over the windows with a mean |ω| above
+//      mag_delay_min_rate (0.5 rad/s) and |m| within mag_delay_norm_tol (3 uT) of the reference; the argmin,
+//      parabolically interpolated, replaces mag_delay once mag_delay_min_info (2 s) of windows were used
+//      (and stands while no window is used). The gyro samples are placed at the middle of the step they
+//      propagate, so the estimate is on the filter's clock (the one past() undoes). Settled values
+//      (end of each recording): iPhone texting 15.7 ms, Dist texting 41 ms (few clean windows), back pocket
+//      40, phoning 41, swinging 46, Nexus texting 39-40; BROAD 01 / 21 / 28: 13.5 / 12.8 / 12.4. On synthetic
+//      data it recovers 30 ms to 0.1 ms (tests/unit). The estimated latency is used with mag_delay_offset =
+//      −8 ms added: BROAD's heading is best at a compensation below the kinematic estimate (fixed mag_delay
+//      0 / 10 / 13 / 20 ms: BROAD 21 3.42 / 3.69 / 4.27 / 5.92, VQF 4.08), the phones' at or above it.
+//      Measured with the estimate + offset (phones iPhone / Dist / pocket / phoning / swinging / texting;
+//      BROAD 01 / 21 / 28): offset 0: 2.695 / 5.755 / 3.379 / 2.668 / 4.062 / 2.029, BROAD 1.552 / 4.264
+//      (above VQF) / 3.257; −8 ms (default): 2.683 / 5.736 / 3.389 / 2.683 / 4.088 / 2.033, BROAD 1.544 /
+//      3.158 / 2.583; −12 ms: swinging 4.103, BROAD 1.542 / 3.301 / 2.377; −15 ms: BROAD 21 3.416 (as
+//      without). Before (no latency compensation): 2.674 / 5.345 / 3.506 / 2.794 / 4.279 / 2.105, BROAD 1.543
+//      / 3.416 / 2.346: better on five phones and BROAD 21, worse on Dist texting (+0.39, still below its bar
+//      6.513) and BROAD 28 (+0.24, still below VQF's 4.042).
 // Options measured and left off in the default set (each a parameter, so that they can be studied):
 //   mag_norm_tol / mag_dip_tol / mag_new_time / mag_clear_time: disturbance detection on the norm and dip
 //      against the learnt reference, a steady new field accepted after mag_new_time [LS23]. With
@@ -68,8 +89,18 @@
 //      when applied, so that it is the innovation of the moment of application (the gyro propagation in
 //      between is common to both).
 //   mag_delay: the field is rotated by the attitude of mag_delay seconds ago (the last propagation steps
-//      undone): magnetometer latency. 30 ms helps the phones slightly (swinging 4.71 -> 4.59) and costs on
-//      BROAD (not among the best 20 sets measured), so 0 (see below).
+//      undone): magnetometer latency, used until the online estimate is known and throughout with
+//      mag_delay_auto off (then 30 ms helps the phones slightly, swinging 4.71 -> 4.59, and costs on BROAD).
+//   mag_clean_norm_tol / mag_clean_dip_tol (off): a heading update whose field is clean (norm within 2 uT
+//      and dip within 0.04 rad of a reference initialised at the first sample and learnt from clean samples
+//      only) also corrects the bias above bias_max_rate. With the online latency it is fragile: estimate +
+//      0 / −12 ms: phones 2.411 / 6.153 / 3.622 / 2.550 / 4.675 / 1.755 and 2.406 / 6.129 / 3.621 / 2.578 /
+//      4.654 / 1.770 (swinging worse than without: the clean reference is learnt during the first seconds at
+//      mag_delay 0, and the dip at the estimated latency then rarely passes the gate); the reference taken
+//      from the main one (ref_norm, ref_dip): swinging 3.19-3.27 but Dist texting 7.29-7.35 (above its bar);
+//      the clean reference learnt only once the estimate is known: Dist texting 10.3, swinging 3.75-3.86.
+//      With a fixed mag_delay 30 ms it gives the six phones below their bars (2.42 / 6.39 / 3.64 / 2.59 /
+//      3.52 / 1.77) but BROAD 21 8.38; at 35-45 ms swinging 3.47-3.12 but Dist texting 6.57-6.77 (above).
 //   acc_rate_inflation / mag_rate_inflation: tilt and heading noise grown with |ω| (timing errors,
 //      centripetal acceleration): no effect beyond ±0.03° on any phone recording.
 // Swinging stays above the best reference (Madgwick 3.556): measured, not in the defaults (the numbers are
@@ -79,7 +110,7 @@
 //     30 ms helps the phones but breaks BROAD (10 ms: BROAD 28 2.35 -> 2.96; 30 ms: 21 8.4, 28 4.8). An online
 //     estimate (weighted least squares of the high-passed heading innovation on its sensitivity to the
 //     latency, ∂ψ/∂d from dh/dd = −(Rω) × h, 30 s forgetting) did not reach the fixed values: swinging 4.08,
-//     BROAD 21 4.16 (above VQF).
+//     BROAD 21 4.16 (above VQF). Replaced by the kinematic estimator of item 6.
 //   - The accelerometer's lag cannot be estimated the same way: with the external acceleration of swinging,
 //     back pocket and BROAD 21 the least-squares lag of its direction against the mocap is meaningless (80-200
 //     ms); on texting / phoning it is 0-12 ms (so the gyro is 20-30 ms late relative to it).
@@ -108,6 +139,8 @@
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
+
+#include "mag_latency.hpp"
 
 namespace {
 
@@ -166,6 +199,17 @@ struct Params {
   double gyro_hold;            // s
   double gyro_max;             // rad/s
   double gyro_delay;           // s: gyro latency; the output is the state extrapolated by it
+  bool mag_delay_auto;         // estimate the magnetometer latency online (mag_delay until it is known)
+  double mag_delay_max;        // s: largest candidate latency
+  double mag_delay_step;       // s: spacing of the candidates
+  double mag_delay_memory;     // s: forgetting time constant of the estimator
+  double mag_delay_window;     // s: length of the field's finite difference
+  double mag_delay_min_rate;   // rad/s: windows with a lower mean rate are not used
+  double mag_delay_norm_tol;   // uT: windows whose |m| is farther from the reference are not used; 0 = no check
+  double mag_delay_min_info;   // s: used windows before the estimate replaces mag_delay
+  double mag_delay_offset;     // s: added to the estimate before it is used
+  double mag_clean_norm_tol;   // uT: clean field (bias learnt from the heading above bias_max_rate); 0 = off
+  double mag_clean_dip_tol;    // rad: ... and dip within this of the clean reference
 };
 
 inline Vec3 ev(const V3 &v) {
@@ -230,7 +274,8 @@ class Robust {
             "attitude",
             "Multiplicative EKF with gyro bias (6 error states) for phones and body-worn IMUs: accelerometer "
             "low-passed in the world frame with noise inflated by the specific-force norm and the angular "
-            "rate; magnetometer for the heading only, compensated for its latency, gated on norm and dip "
+            "rate; magnetometer for the heading only, compensated for its latency (estimated online from dm/dt = -w x "
+            "m), gated on norm and dip "
             "against a reference learned online (a new steady field is accepted after a confirmation time), "
             "applied after a confirmation delay so that the onset of a disturbance cancels the measurements "
             "already taken in it; zero-rate updates at rest. 9-axis or 6-axis mode.",
@@ -323,6 +368,34 @@ class Robust {
                      "gyro latency against the true motion: the output is the state extrapolated by this with the "
                      "last bias-corrected rate; 0 = off",
                      rt),
+        sdk::boolean<P>(37, "mag_delay_auto", &P::mag_delay_auto, true,
+                        "estimate the magnetometer latency online from dm/dt = -w x m (a grid of candidates, "
+                        "the least exponentially weighted squared residual); mag_delay is used until the "
+                        "estimate is known; off = mag_delay throughout"),
+        sdk::real<P>(38, "mag_delay_max", &P::mag_delay_max, 0.06, 0.0, 0.2, "s", "largest candidate latency", rt),
+        sdk::real<P>(39, "mag_delay_step", &P::mag_delay_step, 0.005, 0.005, 0.1, "s",
+                     "spacing of the candidate latencies (at most 41 are used)", rt),
+        sdk::real<P>(40, "mag_delay_memory", &P::mag_delay_memory, 30.0, 0.1, 1e5, "s",
+                     "time constant of the estimator's exponential forgetting", rt),
+        sdk::real<P>(41, "mag_delay_window", &P::mag_delay_window, 0.05, 0.001, 0.5, "s",
+                     "length of the finite difference of the field", rt),
+        sdk::real<P>(42, "mag_delay_min_rate", &P::mag_delay_min_rate, 0.5, 0.0, 100.0, "rad/s",
+                     "windows with a lower mean angular rate carry no latency information and are not used", rt),
+        sdk::real<P>(43, "mag_delay_norm_tol", &P::mag_delay_norm_tol, 3.0, 0.0, 1e3, "uT",
+                     "windows whose field norm is farther than this from the reference are not used; 0 = no check", rt),
+        sdk::real<P>(44, "mag_delay_min_info", &P::mag_delay_min_info, 2.0, 0.0, 1e4, "s",
+                     "seconds of used windows (exponentially weighted) before the estimate replaces mag_delay", rt),
+        sdk::real<P>(47, "mag_delay_offset", &P::mag_delay_offset, -0.008, -0.1, 0.1, "s",
+                     "added to the estimated latency before it is used (the result clamped to [0, 0.2] s): the "
+                     "filter's best compensation is below the kinematic estimate (see the header)",
+                     rt),
+        sdk::real<P>(45, "mag_clean_norm_tol", &P::mag_clean_norm_tol, 0.0, 0.0, 1e3, "uT",
+                     "a heading update whose field is within this of the clean reference's norm (and within "
+                     "mag_clean_dip_tol of its dip; the reference learnt from such samples) also corrects the "
+                     "gyro bias above bias_max_rate; 0 = off",
+                     rt),
+        sdk::real<P>(46, "mag_clean_dip_tol", &P::mag_clean_dip_tol, 0.04, 0.0, 3.2, "rad",
+                     "dip tolerance of the clean field (see mag_clean_norm_tol)", rt),
     };
   }
 
@@ -333,6 +406,7 @@ class Robust {
     double anchor;   // rad: first shifted innovation (the mean is taken about it, wrap-free)
     double sw, swz;  // Σ 1/σ², Σ (1/σ²) wrap(z + c − anchor)
     double h0, h1;   // tilt columns of the heading row
+    bool clean;      // every measurement in it was in the clean field
   };
 
   // Everything that evolves (trivially copyable: the SDK's state extension saves and restores it).
@@ -359,6 +433,9 @@ class Robust {
     int hist_head, hist_n;
     std::array<Bin, kBins> bins;
     int bin_head, bin_n;
+    double clean_norm, clean_dip, clean_n;  // uT, rad: reference of the clean field, and its samples
+    bool has_clean;
+    robust_latency::Estimator lat;  // magnetometer latency estimator
     bool has_attitude, has_gravity, has_gyro, has_a_lp, has_ref, disturbed;
   } state{};
 
@@ -430,6 +507,10 @@ class Robust {
     const double dt = std::isfinite(s.dt) && s.dt > 0.0 ? s.dt : 0.0;
     state.t += dt;
     predict(p, dt, gyro_ok, r.gyro);
+    if (p.mag_delay_auto && nine && dt > 0.0) {
+      const robust_latency::V w{state.w.x, state.w.y, state.w.z}, m{r.mag.x, r.mag.y, r.mag.z};
+      state.lat.add(latency_config(p), dt, w, mag_ok ? &m : nullptr, state.has_ref ? state.ref_norm : 0.0);
+    }
     freeze_bias_ = p.bias_max_rate > 0.0 && state.rate > p.bias_max_rate;
     if (p.zaru_noise > 0.0) update_rest(p, dt, gyro_ok, r.gyro, acc_ok, r.accel);
     const Outcome acc = acc_ok ? update_accel(p, pm::v3(r.accel), dt) : Outcome::kDone;
@@ -464,6 +545,26 @@ class Robust {
 
  private:
   enum class Outcome { kDone, kRejected, kLost };
+
+  static robust_latency::Config latency_config(const Params &p) {
+    robust_latency::Config c;
+    c.step = p.mag_delay_step;
+    c.max = p.mag_delay_max;
+    c.memory = p.mag_delay_memory;
+    c.window = p.mag_delay_window;
+    c.min_rate = p.mag_delay_min_rate;
+    c.norm_tol = p.mag_delay_norm_tol;
+    c.min_info = p.mag_delay_min_info;
+    return c;
+  }
+
+  // The magnetometer latency in use: the online estimate once known, mag_delay before (or when off).
+  double mag_latency(const Params &p) const {
+    if (!p.mag_delay_auto) return p.mag_delay;
+    const double e = state.lat.estimate(latency_config(p), -1.0);
+    if (e < 0.0) return p.mag_delay;
+    return std::clamp(e + p.mag_delay_offset, 0.0, 0.2);
+  }
 
   bool start_from(const Params &p, const att_sample &r, bool gyro_ok, bool acc_ok, bool mag_ok) {
     const bool nine = p.mode == Mode::k9Axis;
@@ -654,10 +755,28 @@ class Robust {
   bool update_mag(const Params &p, const V3 &m, double dt) {
     const double nm = pm::norm(m);
     if (!std::isfinite(nm) || nm < p.mag_norm_min || nm > p.mag_norm_max) return false;
-    const V3 h = pm::rotate(p.mag_delay > 0.0 ? past(p.mag_delay) : state.q, m);  // field in the world frame
+    const double delay = mag_latency(p);
+    const V3 h = pm::rotate(delay > 0.0 ? past(delay) : state.q, m);  // field in the world frame
     const double hxy = std::hypot(h.x, h.y);
     if (!(hxy > nm * std::sin(p.mag_min_angle)) || !(hxy > 0.0)) return false;
     const double dip = std::atan2(-h.z, hxy);
+    bool clean = false;  // a clean field: norm and dip within tight tolerances of a reference learnt from such
+    if (p.mag_clean_norm_tol > 0.0) {
+      if (!state.has_clean) {
+        state.clean_norm = nm;
+        state.clean_dip = dip;
+        state.clean_n = 0.0;
+        state.has_clean = true;
+      }
+      clean = std::fabs(nm - state.clean_norm) <= p.mag_clean_norm_tol &&
+              std::fabs(dip - state.clean_dip) <= p.mag_clean_dip_tol;
+      if (clean) {
+        state.clean_n += 1.0;
+        const double k = std::max(lowpass_gain(dt, p.mag_ref_tau), 1.0 / state.clean_n);
+        state.clean_norm += k * (nm - state.clean_norm);
+        state.clean_dip += k * (dip - state.clean_dip);
+      }
+    }
     if (!state.has_ref) {
       state.ref_norm = nm;
       state.ref_dip = dip;
@@ -710,7 +829,7 @@ class Robust {
     const double shifted = z + state.heading_corr;
     if (state.bin_n == 0 || state.t - bin(state.bin_n - 1).t0 >= p.mag_bin) {
       if (state.bin_n == kBins) apply_oldest(p);
-      bin(state.bin_n) = Bin{state.t, shifted, 0.0, 0.0, h0, h1};
+      bin(state.bin_n) = Bin{state.t, shifted, 0.0, 0.0, h0, h1, true};
       ++state.bin_n;
     }
     Bin &b = bin(state.bin_n - 1);
@@ -719,6 +838,7 @@ class Robust {
     b.swz += w * wrap_pi(shifted - b.anchor);
     b.h0 = h0;
     b.h1 = h1;
+    b.clean = b.clean && clean;
     return true;
   }
 
@@ -751,7 +871,10 @@ class Robust {
     Mat6 mask = Mat6::Zero();
     mask(2, 2) = 1.0;
     mask.bottomRightCorner<3, 3>() = up_b * up_b.transpose();
+    const bool frozen = freeze_bias_;
+    if (b.clean) freeze_bias_ = false;  // a clean field corrects the bias at any rate
     kalman<1>(H, z, R, &mask);
+    freeze_bias_ = frozen;
   }
 
   V3 to_enu(const V3 &v) const { return frame_ == ATT_FRAME_NED ? pm::rotate_inv(pm::q_ned_from_enu(), v) : v; }

@@ -77,7 +77,7 @@ TEST_CASE("robust and every filter on BROAD, 9D and 6D", "[broad][robust]") {
     {"renaudin", {{3.565, 11.356, 8.785}, {3.282, 7.899, 6.509}, {1.393, 8.167, 5.905}, {0.687, 12.872, 8.715}}},
     {"vqf",     {{1.986, 4.077, 4.042}, {1.893, 3.699, 3.858}, {0.599, 1.716, 1.206}, {0.599, 1.716, 1.206}}},
     {"mekf",    {{1.126, 3.815, 1.844}, {0.969, 3.439, 1.333}, {0.574, 1.651, 1.274}, {0.574, 1.651, 1.274}}},
-    {"robust",  {{1.543, 3.416, 2.346}, {1.271, 2.597, 1.597}, {0.876, 2.219, 1.718}, {0.876, 2.219, 1.718}}},
+    {"robust",  {{1.544, 3.158, 2.583}, {1.271, 2.247, 1.929}, {0.876, 2.219, 1.718}, {0.876, 2.219, 1.718}}},
   };
   // clang-format on
   const double tol = 0.01;
@@ -139,7 +139,7 @@ TEST_CASE("robust, vqf and mekf on the six phone recordings", "[tyrex][robust]")
       {"Thibaud_Nexus5_NoDist_Swinging", 3.5555},   {"Thibaud_Nexus5_NoDist_Texting", 2.7250}};
   // clang-format off
   const std::map<std::string, std::map<std::string, double>> expect = {
-    {"robust", {{"Thibaud_Nexus5_Dist_Texting", 5.345}, {"Thibaud_Nexus5_NoDist_BackPocket", 3.506}, {"Thibaud_Nexus5_NoDist_Phoning", 2.794}, {"Thibaud_Nexus5_NoDist_Swinging", 4.279}, {"Thibaud_Nexus5_NoDist_Texting", 2.105}, {"Thibaud_iPhone5_NoDist_Texting", 2.674}}},
+    {"robust", {{"Thibaud_Nexus5_Dist_Texting", 5.736}, {"Thibaud_Nexus5_NoDist_BackPocket", 3.389}, {"Thibaud_Nexus5_NoDist_Phoning", 2.683}, {"Thibaud_Nexus5_NoDist_Swinging", 4.088}, {"Thibaud_Nexus5_NoDist_Texting", 2.033}, {"Thibaud_iPhone5_NoDist_Texting", 2.683}}},
     {"vqf", {{"Thibaud_Nexus5_Dist_Texting", 4.95419}, {"Thibaud_Nexus5_NoDist_BackPocket", 5.42191}, {"Thibaud_Nexus5_NoDist_Phoning", 3.86615}, {"Thibaud_Nexus5_NoDist_Swinging", 5.01127}, {"Thibaud_Nexus5_NoDist_Texting", 3.3702}, {"Thibaud_iPhone5_NoDist_Texting", 5.27613}}},
     {"mekf", {{"Thibaud_Nexus5_Dist_Texting", 12.7326}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.70287}, {"Thibaud_Nexus5_NoDist_Phoning", 4.1727}, {"Thibaud_Nexus5_NoDist_Swinging", 5.13943}, {"Thibaud_Nexus5_NoDist_Texting", 4.28552}, {"Thibaud_iPhone5_NoDist_Texting", 4.38709}}},
   };

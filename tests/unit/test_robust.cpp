@@ -4,8 +4,12 @@
 #include <attitude/synthetic.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <memory>
+#include <vector>
 
+#include "../../plugins/robust/mag_latency.hpp"
 #include "support.hpp"
 
 using namespace attitude;
@@ -303,4 +307,59 @@ TEST_CASE("robust: gyro_delay extrapolates the output by the gyro latency", "[ro
   CHECK(worst_identity < 1e-9);
   CHECK(err0 > 0.8 * 0.02 * kDeg);
   CHECK(errd < err0 / 10.0);
+}
+
+// The magnetometer latency estimator (plugins/robust/mag_latency.hpp) on a synthetic rotation: a 100 Hz gyro
+// (each sample the true rate at the middle of the step it propagates, the filter's clock) and a magnetometer
+// that sees the body-frame field of a constant world field d seconds late, with 0.3 uT of noise. The
+// kinematics dm/dt = -w x m hold only at the true d: the estimate settles within 2.5 ms of d = 30 ms and of
+// d = 0 (the grid is 5 ms; the parabolic interpolation gives the rest).
+namespace {
+
+Vec3 latency_test_rate(double t) {
+  return {1.5 * std::sin(2.0 * kPi * 0.7 * t), 1.2 * std::cos(2.0 * kPi * 0.45 * t + 0.4),
+          2.0 * std::sin(2.0 * kPi * 0.3 * t + 1.1)};
+}
+
+double estimate_latency(double delay) {
+  const double dt = 0.01, fine = 1e-4, duration = 60.0;
+  const Vec3 h(0.0, 20.0, -40.0);  // uT, world
+  // R(t) on a fine grid (q̇ = ½ q ⊗ ω), kept for the delayed lookups.
+  const auto n_fine = static_cast<std::size_t>(duration / fine) + 1;
+  std::vector<Quat> q(n_fine);
+  q[0] = Quat::Identity();
+  for (std::size_t i = 1; i < n_fine; ++i) {
+    const Vec3 w = latency_test_rate((static_cast<double>(i) - 0.5) * fine);
+    q[i] = (q[i - 1] * Quat(Eigen::AngleAxisd(w.norm() * fine, w.normalized()))).normalized();
+  }
+  auto body_field = [&](double t) {
+    const auto i = static_cast<std::size_t>(std::lround(std::max(t, 0.0) / fine));
+    return Vec3(q[std::min(i, n_fine - 1)].conjugate() * h);
+  };
+  std::uint64_t seed = 12345;
+  auto noise = [&seed]() {  // uniform with σ = 0.3 uT
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return 0.3 * std::sqrt(12.0) * (static_cast<double>(seed >> 11) / 9007199254740992.0 - 0.5);
+  };
+  robust_latency::Config c;
+  c.norm_tol = 0.0;
+  auto est = std::make_unique<robust_latency::Estimator>();
+  est->reset();
+  for (int k = 1; k * dt <= duration - 1e-9; ++k) {
+    const double t = k * dt;
+    const Vec3 w = latency_test_rate(t - 0.5 * dt);
+    const Vec3 m = body_field(t - delay);
+    const robust_latency::V wv{w.x(), w.y(), w.z()}, mv{m.x() + noise(), m.y() + noise(), m.z() + noise()};
+    est->add(c, dt, wv, &mv, 0.0);
+  }
+  return est->estimate(c, -1.0);
+}
+
+}  // namespace
+
+TEST_CASE("robust: the magnetometer latency estimate settles at the true latency", "[robust][latency]") {
+  const double d30 = estimate_latency(0.030), d0 = estimate_latency(0.0);
+  INFO("estimated " << 1e3 * d30 << " ms for 30 ms, " << 1e3 * d0 << " ms for 0");
+  CHECK(d30 == Approx(0.030).margin(0.0025));
+  CHECK(d0 == Approx(0.0).margin(0.0025));
 }
