@@ -61,21 +61,33 @@
 //      (0, 5, ..., mag_delay_max = 60 ms) the squared residual, normalised by (|m| T)², is summed with an
 //      exponential forgetting (mag_delay_memory 30 s) over the windows with a mean |ω| above
 //      mag_delay_min_rate (0.5 rad/s) and |m| within mag_delay_norm_tol (3 uT) of the reference; the argmin,
-//      parabolically interpolated, replaces mag_delay once mag_delay_min_info (2 s) of windows were used
-//      (and stands while no window is used). The gyro samples are placed at the middle of the step they
-//      propagate, so the estimate is on the filter's clock (the one past() undoes). Settled values
-//      (end of each recording): iPhone texting 15.7 ms, Dist texting 41 ms (few clean windows), back pocket
-//      40, phoning 41, swinging 46, Nexus texting 39-40; BROAD 01 / 21 / 28: 13.5 / 12.8 / 12.4. On synthetic
-//      data it recovers 30 ms to 0.1 ms (tests/unit). The estimated latency is used with mag_delay_offset =
-//      −8 ms added: BROAD's heading is best at a compensation below the kinematic estimate (fixed mag_delay
-//      0 / 10 / 13 / 20 ms: BROAD 21 3.42 / 3.69 / 4.27 / 5.92, VQF 4.08), the phones' at or above it.
-//      Measured with the estimate + offset (phones iPhone / Dist / pocket / phoning / swinging / texting;
-//      BROAD 01 / 21 / 28): offset 0: 2.695 / 5.755 / 3.379 / 2.668 / 4.062 / 2.029, BROAD 1.552 / 4.264
-//      (above VQF) / 3.257; −8 ms (default): 2.683 / 5.736 / 3.389 / 2.683 / 4.088 / 2.033, BROAD 1.544 /
-//      3.158 / 2.583; −12 ms: swinging 4.103, BROAD 1.542 / 3.301 / 2.377; −15 ms: BROAD 21 3.416 (as
-//      without). Before (no latency compensation): 2.674 / 5.345 / 3.506 / 2.794 / 4.279 / 2.105, BROAD 1.543
-//      / 3.416 / 2.346: better on five phones and BROAD 21, worse on Dist texting (+0.39, still below its bar
-//      6.513) and BROAD 28 (+0.24, still below VQF's 4.042).
+//      parabolically interpolated, replaces the prior mag_delay (40 ms) once mag_delay_min_info (2 s) of
+//      windows were used, and stands while no window is used. The gyro samples are placed at the middle of
+//      the step they propagate, so the estimate is on the filter's clock (the one past() undoes). Settled
+//      estimates (end of each recording, defaults): iPhone texting 15.6 ms, Dist texting 39.7 (2 s of clean
+//      windows), back pocket 39.6, phoning 42.3, swinging 46.1, Nexus texting 40.2; BROAD 01 / 21 / 28: 13.5 /
+//      12.8 / 12.4. On synthetic data it recovers 30 ms to 0.1 ms and 0 exactly (tests/unit). The field is
+//      rotated by the attitude of (estimate + mag_delay_offset) ago, offset −12 ms: BROAD's heading is best at
+//      a compensation well below the kinematic estimate (fixed mag_delay 0 / 10 / 13 / 20 ms: BROAD 21 3.42 /
+//      3.69 / 4.27 / 5.92, VQF 4.08), the phones' near or above it (swinging with the clean-field bias below:
+//      fixed 25 / 30 / 40 / 45 ms 3.70 / 3.52 / 3.20 / 3.12, Dist texting 6.35 / 6.39 / 6.74 / 6.77, bar 6.51).
+//   7. A heading update in a clean field also corrects the gyro bias above bias_max_rate (heading-only gain,
+//      bias rows on the body up axis, as any heading update), once the latency estimate is known: clean =
+//      norm within mag_clean_norm_tol = 2 uT and dip within mag_clean_dip_tol = 0.04 rad of a reference
+//      initialised at the first sample and learnt from clean samples only (running mean, then mag_ref_tau).
+//      Fast swinging motion is where the bias matters and where bias_max_rate stops learning it.
+//   Measured (phones iPhone / Dist / pocket / phoning / swinging / texting; BROAD 01 / 21 / 28 9D total):
+//      defaults: 2.395 / 6.076 / 3.585 / 2.603 / 3.258 / 1.770, BROAD 1.544 / 3.316 / 2.307 (all below their
+//      bars). Before 6-7: 2.674 / 5.345 / 3.506 / 2.794 / 4.279 / 2.105, BROAD 1.543 / 3.416 / 2.346.
+//      Around the defaults: offset −10 / −14 / −16 ms: swinging 3.234 / 3.273 / 3.285, BROAD 21 3.186 / 3.425
+//      / 3.425; prior mag_delay 30 / 35 ms: swinging 3.551 / 3.454 (the first seconds, before the estimate,
+//      set the clean reference); memory 20 / 60 s: swinging 3.26 / 3.26; min_info 1 s: Dist 7.54 (switching
+//      on a few windows), 4 s: Dist 6.01, BROAD 21 3.50; mag_clean_norm_tol 3 uT: Dist 6.18, swinging 3.19;
+//      dip tol 0.06: Dist 6.40. The clean bias learning allowed before the estimate is known: Dist 6.40 at
+//      prior 30 ms; with the prior 0: swinging 4.63-4.71. Without 7 (clean tol 0) and offset 0 / −8 / −12 ms:
+//      swinging 4.06 / 4.09 / 4.10, BROAD 21 4.26 (above VQF) / 3.16 / 3.30. The clean reference taken from
+//      the main one (ref_norm, ref_dip): Dist 7.29-7.35; learnt only after the estimate is known (prior 0):
+//      Dist 10.3.
 // Options measured and left off in the default set (each a parameter, so that they can be studied):
 //   mag_norm_tol / mag_dip_tol / mag_new_time / mag_clear_time: disturbance detection on the norm and dip
 //      against the learnt reference, a steady new field accepted after mag_new_time [LS23]. With
@@ -88,23 +100,12 @@
 //      stored shifted by the sum of the heading corrections applied until it was taken and shifted back
 //      when applied, so that it is the innovation of the moment of application (the gyro propagation in
 //      between is common to both).
-//   mag_delay: the field is rotated by the attitude of mag_delay seconds ago (the last propagation steps
-//      undone): magnetometer latency, used until the online estimate is known and throughout with
-//      mag_delay_auto off (then 30 ms helps the phones slightly, swinging 4.71 -> 4.59, and costs on BROAD).
-//   mag_clean_norm_tol / mag_clean_dip_tol (off): a heading update whose field is clean (norm within 2 uT
-//      and dip within 0.04 rad of a reference initialised at the first sample and learnt from clean samples
-//      only) also corrects the bias above bias_max_rate. With the online latency it is fragile: estimate +
-//      0 / −12 ms: phones 2.411 / 6.153 / 3.622 / 2.550 / 4.675 / 1.755 and 2.406 / 6.129 / 3.621 / 2.578 /
-//      4.654 / 1.770 (swinging worse than without: the clean reference is learnt during the first seconds at
-//      mag_delay 0, and the dip at the estimated latency then rarely passes the gate); the reference taken
-//      from the main one (ref_norm, ref_dip): swinging 3.19-3.27 but Dist texting 7.29-7.35 (above its bar);
-//      the clean reference learnt only once the estimate is known: Dist texting 10.3, swinging 3.75-3.86.
-//      With a fixed mag_delay 30 ms it gives the six phones below their bars (2.42 / 6.39 / 3.64 / 2.59 /
-//      3.52 / 1.77) but BROAD 21 8.38; at 35-45 ms swinging 3.47-3.12 but Dist texting 6.57-6.77 (above).
+//   mag_delay_auto off: the field is rotated by the attitude of mag_delay seconds ago throughout (without
+//      item 7, 30 ms helps the phones slightly, swinging 4.71 -> 4.59, and costs on BROAD).
 //   acc_rate_inflation / mag_rate_inflation: tilt and heading noise grown with |ω| (timing errors,
 //      centripetal acceleration): no effect beyond ±0.03° on any phone recording.
-// Swinging stays above the best reference (Madgwick 3.556): measured, not in the defaults (the numbers are
-// QAD iPhone / Dist / pocket / phoning / swinging / texting with gyro_delay 7.5 ms unless said):
+// Towards swinging (best reference Madgwick 3.556; reached with items 6-7), measured before them (QAD iPhone
+// / Dist / pocket / phoning / swinging / texting with gyro_delay 7.5 ms unless said):
 //   - The magnetometer is late relative to the gyro: 30-38 ms on the phones (regression of the observed
 //     change of the field on m × ω, and against the mocap: mag 55-67 ms late), ~10 ms on BROAD. mag_delay
 //     30 ms helps the phones but breaks BROAD (10 ms: BROAD 28 2.35 -> 2.96; 30 ms: 21 8.4, 28 4.8). An online
@@ -118,7 +119,8 @@
 //     9.66 (the disturbed field goes into the bias); gated on a clean field (norm within 2 uT and dip within
 //     0.04 rad of a reference learnt from such samples) with mag_delay 30 ms: all six phones below their bars
 //     (2.42 / 6.39 / 3.64 / 2.59 / 3.52 / 1.77), but that needs the 30 ms magnetometer latency BROAD cannot take;
-//     with mag_delay 0 the gate gives swinging 4.92. From the tilt as well: worse everywhere (swinging 5.17).
+//     with mag_delay 0 the gate gives swinging 4.92 (with the online latency: item 7). From the tilt as well:
+//     worse everywhere (swinging 5.17).
 //   - Accelerometer compared with the extrapolated attitude (its own clock) as well as the output: worse on
 //     the phones (swinging +0.1) and BROAD 28.
 //
@@ -341,8 +343,10 @@ class Robust {
                      rt),
         sdk::real<P>(24, "mag_bin", &P::mag_bin, 0.05, 0.001, 1.0, "s",
                      "pending heading measurements are averaged over bins this long", rt),
-        sdk::real<P>(25, "mag_delay", &P::mag_delay, 0.0, 0.0, 0.5, "s",
-                     "magnetometer latency: the field is seen in the attitude of this long ago", rt),
+        sdk::real<P>(25, "mag_delay", &P::mag_delay, 0.04, 0.0, 0.5, "s",
+                     "magnetometer latency: the field is seen in the attitude of this long ago (with "
+                     "mag_delay_auto: the prior, used until the online estimate is known)",
+                     rt),
         sdk::real<P>(34, "mag_clip", &P::mag_clip, 0.7, 0.0, 100.0, "",
                      "the heading innovation is clipped to this many of its standard deviations (bounded "
                      "influence of one measurement); 0 = off",
@@ -385,11 +389,11 @@ class Robust {
                      "windows whose field norm is farther than this from the reference are not used; 0 = no check", rt),
         sdk::real<P>(44, "mag_delay_min_info", &P::mag_delay_min_info, 2.0, 0.0, 1e4, "s",
                      "seconds of used windows (exponentially weighted) before the estimate replaces mag_delay", rt),
-        sdk::real<P>(47, "mag_delay_offset", &P::mag_delay_offset, -0.008, -0.1, 0.1, "s",
+        sdk::real<P>(47, "mag_delay_offset", &P::mag_delay_offset, -0.012, -0.1, 0.1, "s",
                      "added to the estimated latency before it is used (the result clamped to [0, 0.2] s): the "
                      "filter's best compensation is below the kinematic estimate (see the header)",
                      rt),
-        sdk::real<P>(45, "mag_clean_norm_tol", &P::mag_clean_norm_tol, 0.0, 0.0, 1e3, "uT",
+        sdk::real<P>(45, "mag_clean_norm_tol", &P::mag_clean_norm_tol, 2.0, 0.0, 1e3, "uT",
                      "a heading update whose field is within this of the clean reference's norm (and within "
                      "mag_clean_dip_tol of its dip; the reference learnt from such samples) also corrects the "
                      "gyro bias above bias_max_rate; 0 = off",
@@ -872,7 +876,8 @@ class Robust {
     mask(2, 2) = 1.0;
     mask.bottomRightCorner<3, 3>() = up_b * up_b.transpose();
     const bool frozen = freeze_bias_;
-    if (b.clean) freeze_bias_ = false;  // a clean field corrects the bias at any rate
+    // A clean field corrects the bias at any rate, once the magnetometer latency is known.
+    if (b.clean && (!p.mag_delay_auto || state.lat.ready)) freeze_bias_ = false;
     kalman<1>(H, z, R, &mask);
     freeze_bias_ = frozen;
   }

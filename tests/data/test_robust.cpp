@@ -4,8 +4,7 @@
 // and mekf. The table below is measured; the runs are deterministic, so each value is asserted to 0.01°.
 // The goals of the issue are asserted where they are reached: robust below VQF's reference total RMSE on
 // each BROAD trial (baselines_reference.json), and below the best reference score of each phone recording
-// (reference_scores.csv, 100 Hz, own calibration) on five of the six; on "swinging" it is not (see
-// plugins/robust/robust.cpp), which is asserted as measured. Without the shared datasets the test program
+// (reference_scores.csv, 100 Hz, own calibration) on all six. Without the shared datasets the test program
 // exits 77 with a message (CTest: skipped).
 #include <yaml-cpp/yaml.h>
 
@@ -77,7 +76,7 @@ TEST_CASE("robust and every filter on BROAD, 9D and 6D", "[broad][robust]") {
     {"renaudin", {{3.565, 11.356, 8.785}, {3.282, 7.899, 6.509}, {1.393, 8.167, 5.905}, {0.687, 12.872, 8.715}}},
     {"vqf",     {{1.986, 4.077, 4.042}, {1.893, 3.699, 3.858}, {0.599, 1.716, 1.206}, {0.599, 1.716, 1.206}}},
     {"mekf",    {{1.126, 3.815, 1.844}, {0.969, 3.439, 1.333}, {0.574, 1.651, 1.274}, {0.574, 1.651, 1.274}}},
-    {"robust",  {{1.544, 3.158, 2.583}, {1.271, 2.247, 1.929}, {0.876, 2.219, 1.718}, {0.876, 2.219, 1.718}}},
+    {"robust",  {{1.544, 3.316, 2.307}, {1.271, 2.464, 1.540}, {0.876, 2.219, 1.718}, {0.876, 2.219, 1.718}}},
   };
   // clang-format on
   const double tol = 0.01;
@@ -139,7 +138,7 @@ TEST_CASE("robust, vqf and mekf on the six phone recordings", "[tyrex][robust]")
       {"Thibaud_Nexus5_NoDist_Swinging", 3.5555},   {"Thibaud_Nexus5_NoDist_Texting", 2.7250}};
   // clang-format off
   const std::map<std::string, std::map<std::string, double>> expect = {
-    {"robust", {{"Thibaud_Nexus5_Dist_Texting", 5.736}, {"Thibaud_Nexus5_NoDist_BackPocket", 3.389}, {"Thibaud_Nexus5_NoDist_Phoning", 2.683}, {"Thibaud_Nexus5_NoDist_Swinging", 4.088}, {"Thibaud_Nexus5_NoDist_Texting", 2.033}, {"Thibaud_iPhone5_NoDist_Texting", 2.683}}},
+    {"robust", {{"Thibaud_Nexus5_Dist_Texting", 6.076}, {"Thibaud_Nexus5_NoDist_BackPocket", 3.585}, {"Thibaud_Nexus5_NoDist_Phoning", 2.603}, {"Thibaud_Nexus5_NoDist_Swinging", 3.258}, {"Thibaud_Nexus5_NoDist_Texting", 1.770}, {"Thibaud_iPhone5_NoDist_Texting", 2.395}}},
     {"vqf", {{"Thibaud_Nexus5_Dist_Texting", 4.95419}, {"Thibaud_Nexus5_NoDist_BackPocket", 5.42191}, {"Thibaud_Nexus5_NoDist_Phoning", 3.86615}, {"Thibaud_Nexus5_NoDist_Swinging", 5.01127}, {"Thibaud_Nexus5_NoDist_Texting", 3.3702}, {"Thibaud_iPhone5_NoDist_Texting", 5.27613}}},
     {"mekf", {{"Thibaud_Nexus5_Dist_Texting", 12.7326}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.70287}, {"Thibaud_Nexus5_NoDist_Phoning", 4.1727}, {"Thibaud_Nexus5_NoDist_Swinging", 5.13943}, {"Thibaud_Nexus5_NoDist_Texting", 4.28552}, {"Thibaud_iPhone5_NoDist_Texting", 4.38709}}},
   };
@@ -152,12 +151,7 @@ TEST_CASE("robust, vqf and mekf on the six phone recordings", "[tyrex][robust]")
           << ")\n";
     INFO(j.filter_label << " on " << j.recording);
     CHECK(j.scores.qad_mean == Approx(expect.at(j.filter_label).at(j.recording)).margin(0.01));
-    if (j.filter_label == "robust") {
-      if (j.recording == "Thibaud_Nexus5_NoDist_Swinging")
-        CHECK(j.scores.qad_mean > bar.at(j.recording));  // not reached (see the plugin's header)
-      else
-        CHECK(j.scores.qad_mean < bar.at(j.recording));
-    }
+    if (j.filter_label == "robust") CHECK(j.scores.qad_mean < bar.at(j.recording));
     ++compared;
   }
   INFO(table.str());
