@@ -38,8 +38,24 @@ target_compile_options(attitude_warnings INTERFACE
   $<$<BOOL:${ATTITUDE_WERROR}>:-Werror>)
 
 if(ATTITUDE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # ATTITUDE_SANITIZE_FLAGS: what this build's own code and the test suite's out-of-tree builds compile and link
+  # with; ATTITUDE_ASAN_RUNTIME: the shared AddressSanitizer runtime, which a program that is not instrumented
+  # (python3 loading the binding) must preload.
+  set(ATTITUDE_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND NOT ATTITUDE_FUZZ)
+    # clang links its runtime statically into executables and leaves shared libraries to find it there;
+    # -shared-libasan links the shared runtime into every binary instead, as gcc does, so plugins and
+    # libattitude_host keep -z defs. Its folder is not on the loader's path: an rpath names it.
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libclang_rt.asan-x86_64.so
+                    OUTPUT_VARIABLE ATTITUDE_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+    get_filename_component(_asan_dir "${ATTITUDE_ASAN_RUNTIME}" DIRECTORY)
+    list(APPEND ATTITUDE_SANITIZE_FLAGS -shared-libasan -Wl,-rpath,${_asan_dir} -Wno-unused-command-line-argument)
+  else()
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE ATTITUDE_ASAN_RUNTIME
+                    OUTPUT_STRIP_TRAILING_WHITESPACE)
+  endif()
+  add_compile_options(${ATTITUDE_SANITIZE_FLAGS} -fno-sanitize-recover=undefined)
+  add_link_options(${ATTITUDE_SANITIZE_FLAGS})
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # gcc's flow analysis is weaker under ASan's instrumentation and reports -Wmaybe-uninitialized inside the
     # standard library (std::function in <regex>); the Release build keeps the warning an error.

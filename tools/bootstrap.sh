@@ -3,7 +3,7 @@
 #
 #   tools/bootstrap.sh run     install what is missing, build (Release), run configs/broad.yaml
 #   tools/bootstrap.sh test    install what is missing, then the whole test suite under AddressSanitizer +
-#                              UndefinedBehaviorSanitizer (one build, <BUILD_DIR>-asan: every test, the
+#                              UndefinedBehaviorSanitizer (one clang build, <BUILD_DIR>-asan: every test, the
 #                              data tests on the real recordings included), then every fuzz target for
 #                              FUZZ_SECONDS (60) each (tools/fuzz.sh, clang, <BUILD_DIR>-fuzz)
 #   tools/bootstrap.sh quick   the Release build + the same test suite (what a developer runs between changes)
@@ -23,7 +23,8 @@ jobs=${JOBS:-$(nproc)}
 packages=(g++ cmake ninja-build pkg-config ccache libeigen3-dev libyaml-cpp-dev catch2 libmatio-dev zlib1g-dev
           libbenchmark-dev libcli11-dev)
 if [ "$mode" != run ]; then
-  # clang: the ABI header's strictest compile test and the fuzz targets (libclang-rt-14-dev: libFuzzer).
+  # clang: the sanitizer test build, the ABI header's strictest compile test and the fuzz targets
+  # (libclang-rt-14-dev: the sanitizer runtimes and libFuzzer).
   # python3-numpy: the Python binding's tests. make: the C consumer example's Makefile.
   # slurm-wlm and munge: the sweep-on-Slurm test starts a one-node cluster (tests/slurm/; ~4 MB download).
   # chromium: the HTML report's browser test renders it headless (zlib decodes the screenshot).
@@ -36,7 +37,7 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if ((${#missing[@]})); then
-  echo "== installing: ${missing[*]}"
+  echo "== [${SECONDS} s] installing: ${missing[*]}"
   sudo_cmd=()
   [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
   "${sudo_cmd[@]}" apt-get update -qq
@@ -44,43 +45,46 @@ if ((${#missing[@]})); then
 fi
 
 if [ "$mode" = test ]; then
-  # The sanitizer build is the test build: Release-only behaviour is covered by `quick` and by `run`.
-  echo "== configuring and building in $build-asan (AddressSanitizer + UndefinedBehaviorSanitizer)"
+  # The sanitizer build is the test build: Release-only behaviour is covered by `quick` and by `run`, the gcc
+  # warnings by both. clang: it compiles the Eigen-heavy filters under both sanitizers in about half of gcc's
+  # time, and it is the fuzz targets' compiler anyway.
+  echo "== [${SECONDS} s] configuring and building in $build-asan (clang, AddressSanitizer + UndefinedBehaviorSanitizer)"
   # -O1 -g1: the sanitizers' usual optimisation level, line tables for their reports, a faster build.
-  cmake -S "$root" -B "$build-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATTITUDE_SANITIZE=ON \
+  CC=clang CXX=clang++ cmake -S "$root" -B "$build-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATTITUDE_SANITIZE=ON \
     "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" >/dev/null
   cmake --build "$build-asan" -j "$jobs"
   # The fuzz targets' clang build runs at the lowest priority beside the test suite: it takes only the CPU
   # time the tests leave idle (they wait on child processes, timeouts, a Slurm cluster, a browser).
-  echo "== building the fuzz targets in $build-fuzz in the background (log: $build-fuzz/build.log)"
+  echo "== [${SECONDS} s] building the fuzz targets in $build-fuzz in the background (log: $build-fuzz/build.log)"
   mkdir -p "$build-fuzz"
   FUZZ_BUILD_DIR="$build-fuzz" FUZZ_JOBS="$jobs" nice -n 19 "$root/tools/fuzz.sh" --build-only \
     >"$build-fuzz/build.log" 2>&1 &
   fuzz_build=$!
-  echo "== running the test suite under AddressSanitizer + UndefinedBehaviorSanitizer"
+  echo "== [${SECONDS} s] running the test suite under AddressSanitizer + UndefinedBehaviorSanitizer"
   suite=0
   (cd "$build-asan" && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j "$jobs") || suite=$?
+  echo "== [${SECONDS} s] test suite done (status $suite); waiting for the fuzz build"
   if ! wait "$fuzz_build"; then
     cat "$build-fuzz/build.log"
-    echo "== the fuzz build failed" >&2
+    echo "== [${SECONDS} s] the fuzz build failed" >&2
     exit 1
   fi
   ((suite == 0)) || exit "$suite"
-  echo "== fuzzing every target for ${FUZZ_SECONDS:-60} s"
+  echo "== [${SECONDS} s] fuzzing every target for ${FUZZ_SECONDS:-60} s"
   FUZZ_BUILD_DIR="$build-fuzz" FUZZ_JOBS="$jobs" exec "$root/tools/fuzz.sh" "${FUZZ_SECONDS:-60}"
 fi
 
-echo "== configuring and building in $build"
+echo "== [${SECONDS} s] configuring and building in $build"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j "$jobs"
 
 if [ "$mode" = run ]; then
-  echo "== running configs/broad.yaml"
+  echo "== [${SECONDS} s] running configs/broad.yaml"
   cd "$root"
   exec "$build/bin/attitude" run configs/broad.yaml
 fi
 
-echo "== running the test suite (Release)"
+echo "== [${SECONDS} s] running the test suite (Release)"
 cd "$build"
 exec ctest --output-on-failure -j "$jobs"

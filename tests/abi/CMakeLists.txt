@@ -51,8 +51,13 @@ set_target_properties(attitude_abi_anchor PROPERTIES C_STANDARD 99 C_EXTENSIONS 
   NO_SONAME ON LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_options(attitude_abi_anchor PRIVATE -g -Og -Wall -Wextra -Wpedantic -Werror)
 find_program(ATTITUDE_BASH bash REQUIRED)
+# The baseline's debug information is gcc's: with another compiler check_abi.sh builds its anchor with cc.
+set(_abi_anchor_arg "")
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  set(_abi_anchor_arg --anchor $<TARGET_FILE:attitude_abi_anchor>)
+endif()
 add_test(NAME "abi: ABI gate: the current header against the v1 baseline"
-         COMMAND ${ATTITUDE_BASH} ${CMAKE_SOURCE_DIR}/abi/check_abi.sh --anchor $<TARGET_FILE:attitude_abi_anchor>
+         COMMAND ${ATTITUDE_BASH} ${CMAKE_SOURCE_DIR}/abi/check_abi.sh ${_abi_anchor_arg}
                  --work ${CMAKE_CURRENT_BINARY_DIR}/abi-gate/current)
 # The gate on scratch copies of the header, one edit each (tests/abi/abi_gate_case.sh says what each must give).
 set(_abi_gate_cases

@@ -12,7 +12,7 @@ list(APPEND _project_plugins c_complementary)
 string(REPLACE ";" "," _plugin_csv "${_project_plugins}")
 set(_sanitize_flags "")
 if(ATTITUDE_SANITIZE)
-  set(_sanitize_flags "-fsanitize=address,undefined -fno-omit-frame-pointer")
+  string(JOIN " " _sanitize_flags ${ATTITUDE_SANITIZE_FLAGS})
 endif()
 
 set(_args

@@ -12,12 +12,10 @@ add_test(NAME "python: attitude binding" COMMAND ${ATTITUDE_PYTHON3} ${CMAKE_CUR
 set(_python_asan "")
 if(ATTITUDE_SANITIZE)
   # libstdc++ is preloaded too: the runtime's __cxa_throw interceptor needs the real one at start-up.
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE _libasan
-                  OUTPUT_STRIP_TRAILING_WHITESPACE)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so.6 OUTPUT_VARIABLE _libstdcxx
                   OUTPUT_STRIP_TRAILING_WHITESPACE)
   # python3 itself is not leak-free at exit; the binding's memory errors are still reported.
-  set(_python_asan "LD_PRELOAD=${_libasan}:${_libstdcxx};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1;")
+  set(_python_asan "LD_PRELOAD=${ATTITUDE_ASAN_RUNTIME}:${_libstdcxx};ASAN_OPTIONS=detect_leaks=0:abort_on_error=1;")
 endif()
 set_tests_properties("python: attitude binding" PROPERTIES
   SKIP_RETURN_CODE 77

@@ -27,7 +27,6 @@ TEST_CASE("every filter under a magnet near the static device (measured)", "[fil
   spec.mag_disturbance = magnet_near_static_device;
   const Recording disturbed = synthesize(spec);
   const att_init_info init = init_with_attitude(spec.q0);
-  constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
   std::printf(
       "magnet near a static device, |m| up to 240 uT from 6 s to 12 s: largest change of yaw / pitch / "
