@@ -105,12 +105,15 @@ TEST_CASE("robust and every filter on BROAD, 9D and 6D", "[broad][robust]") {
 }
 
 // The six phone recordings through the benchmark's pipeline (configs/tyrex/benchmark.yaml's input and
-// protocol) with robust, vqf and mekf at their defaults.
-TEST_CASE("robust, vqf and mekf on the six phone recordings", "[tyrex][robust]") {
+// protocol) with every filter that is not in the benchmark, at its defaults (the benchmark's own filters, at
+// the authors' parameters, are asserted against the reference scores in test_tyrex_benchmark.cpp). gyro and
+// c_complementary use no magnetometer: their heading stays where it started.
+TEST_CASE("robust and the filters outside the benchmark on the six phone recordings", "[tyrex][robust]") {
   setenv("ATTITUDE_DATASETS", datasets().c_str(), 1);
   const std::string yaml = "experiment: robust-phones\nbase: " + source_dir() +
                            "/configs/tyrex/benchmark.yaml\nfilters:\n  - {plugin: robust}\n  - {plugin: vqf}\n"
-                           "  - {plugin: mekf}\n";
+                           "  - {plugin: mekf}\n  - {plugin: martin}\n  - {plugin: triad}\n  - {plugin: gyro}\n"
+                           "  - {plugin: c_complementary}\n";
   const std::string path = temp_dir("robust-phones") + "/graph.yaml";
   {
     std::FILE *fp = std::fopen(path.c_str(), "w");
@@ -141,6 +144,10 @@ TEST_CASE("robust, vqf and mekf on the six phone recordings", "[tyrex][robust]")
     {"robust", {{"Thibaud_Nexus5_Dist_Texting", 6.076}, {"Thibaud_Nexus5_NoDist_BackPocket", 3.585}, {"Thibaud_Nexus5_NoDist_Phoning", 2.603}, {"Thibaud_Nexus5_NoDist_Swinging", 3.258}, {"Thibaud_Nexus5_NoDist_Texting", 1.770}, {"Thibaud_iPhone5_NoDist_Texting", 2.395}}},
     {"vqf", {{"Thibaud_Nexus5_Dist_Texting", 4.95419}, {"Thibaud_Nexus5_NoDist_BackPocket", 5.42191}, {"Thibaud_Nexus5_NoDist_Phoning", 3.86615}, {"Thibaud_Nexus5_NoDist_Swinging", 5.01127}, {"Thibaud_Nexus5_NoDist_Texting", 3.3702}, {"Thibaud_iPhone5_NoDist_Texting", 5.27613}}},
     {"mekf", {{"Thibaud_Nexus5_Dist_Texting", 12.7326}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.70287}, {"Thibaud_Nexus5_NoDist_Phoning", 4.1727}, {"Thibaud_Nexus5_NoDist_Swinging", 5.13943}, {"Thibaud_Nexus5_NoDist_Texting", 4.28552}, {"Thibaud_iPhone5_NoDist_Texting", 4.38709}}},
+    {"martin", {{"Thibaud_Nexus5_Dist_Texting", 18.279}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.139}, {"Thibaud_Nexus5_NoDist_Phoning", 3.839}, {"Thibaud_Nexus5_NoDist_Swinging", 7.538}, {"Thibaud_Nexus5_NoDist_Texting", 3.531}, {"Thibaud_iPhone5_NoDist_Texting", 4.283}}},
+    {"triad", {{"Thibaud_Nexus5_Dist_Texting", 27.721}, {"Thibaud_Nexus5_NoDist_BackPocket", 21.313}, {"Thibaud_Nexus5_NoDist_Phoning", 10.629}, {"Thibaud_Nexus5_NoDist_Swinging", 45.728}, {"Thibaud_Nexus5_NoDist_Texting", 9.621}, {"Thibaud_iPhone5_NoDist_Texting", 10.124}}},
+    {"gyro", {{"Thibaud_Nexus5_Dist_Texting", 6.605}, {"Thibaud_Nexus5_NoDist_BackPocket", 23.243}, {"Thibaud_Nexus5_NoDist_Phoning", 19.801}, {"Thibaud_Nexus5_NoDist_Swinging", 8.921}, {"Thibaud_Nexus5_NoDist_Texting", 20.579}, {"Thibaud_iPhone5_NoDist_Texting", 15.020}}},
+    {"c_complementary", {{"Thibaud_Nexus5_Dist_Texting", 77.668}, {"Thibaud_Nexus5_NoDist_BackPocket", 14.143}, {"Thibaud_Nexus5_NoDist_Phoning", 47.821}, {"Thibaud_Nexus5_NoDist_Swinging", 49.824}, {"Thibaud_Nexus5_NoDist_Texting", 53.819}, {"Thibaud_iPhone5_NoDist_Texting", 169.008}}},
   };
   // clang-format on
   std::ostringstream table;
@@ -155,6 +162,6 @@ TEST_CASE("robust, vqf and mekf on the six phone recordings", "[tyrex][robust]")
     ++compared;
   }
   INFO(table.str());
-  CHECK(compared == 18);
+  CHECK(compared == 42);
   SUCCEED(table.str());
 }
