@@ -67,13 +67,25 @@ std::string job_json(const JobResult &j, const std::vector<std::string> *files) 
   return o.str() + "}";
 }
 
+// A map key read back from a run file: at most 256 bytes, no control characters. What run_to_json writes
+// must read back, and a YAML flow mapping's implicit key is limited to 1024 characters (a fuzzed key of 256
+// NUL bytes, escaped as \u0000 on the way out, did not read back).
+std::string map_key(const YAML::Node &k, const std::string &where) {
+  std::string s = k.as<std::string>();
+  if (s.size() > 256) throw Error(where + ": a key of " + std::to_string(s.size()) + " bytes, at most 256 expected");
+  for (const unsigned char c : s)
+    if (c < 0x20 || c == 0x7f) throw Error(where + ": a key holding a control character, printable text expected");
+  return s;
+}
+
 JobResult job_from(const YAML::Node &j) {
   JobResult x;
   x.index = j["index"].as<std::size_t>();
   x.filter_label = j["filter"].as<std::string>();
   x.filter_index = j["filter_index"].as<std::size_t>();
   x.param_set = j["param_set"].as<std::size_t>();
-  for (const auto &kv : j["params"]) x.param_labels.emplace_back(kv.first.as<std::string>(), kv.second.as<std::string>());
+  for (const auto &kv : j["params"])
+    x.param_labels.emplace_back(map_key(kv.first, "job " + std::to_string(x.index) + ": params"), kv.second.as<std::string>());
   x.recording = j["recording"].as<std::string>();
   x.recording_index = j["recording_index"].as<std::size_t>();
   x.ok = j["ok"].as<bool>();
@@ -383,7 +395,8 @@ RunSummary read_run_json(const std::string &path) {
       x.input = r["input"].as<std::string>();
       x.ok = r["ok"].as<bool>();
       x.error = r["error"].as<std::string>();
-      for (const auto &kv : r["info"]) x.info[kv.first.as<std::string>()] = kv.second.as<std::string>();
+      for (const auto &kv : r["info"])
+        x.info[map_key(kv.first, path + ": recording '" + x.name + "': info")] = kv.second.as<std::string>();
       x.stats.n = r["stats"]["n"].as<std::size_t>();
       for (const auto &st : recording_stat_catalog()) {
         const YAML::Node v = r["stats"][st.id];
@@ -392,7 +405,12 @@ RunSummary read_run_json(const std::string &path) {
       s.recordings.push_back(x);
     }
     for (const auto &j : n["jobs"]) {
-      const JobResult x = job_from(j);
+      JobResult x;
+      try {
+        x = job_from(j);
+      } catch (const Error &e) {
+        throw Error(path + ": " + e.what());
+      }
       if (x.recording_index >= s.recordings.size()) throw Error(path + ": job " + std::to_string(x.index) + ": unknown recording");
       s.jobs.push_back(x);
     }
