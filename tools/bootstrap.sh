@@ -16,6 +16,9 @@ mode=${1:-run}
 case "$mode" in run | test | quick) ;; *) echo "usage: $0 run|test|quick" >&2; exit 2 ;; esac
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# ccache (the build's compiler launcher) hashes paths relative to the checkout, so a fresh clone elsewhere
+# reuses what an earlier one compiled (debug information then names the earlier clone's folder).
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-true}
 build=${BUILD_DIR:-$root/build}
 jobs=${JOBS:-$(nproc)}
 
@@ -57,6 +60,8 @@ if [ "$mode" = test ]; then
   # time the tests leave idle (they wait on child processes, timeouts, a Slurm cluster, a browser).
   echo "== [${SECONDS} s] building the fuzz targets in $build-fuzz in the background (log: $build-fuzz/build.log)"
   mkdir -p "$build-fuzz"
+  # -O0: a faster build; the same FUZZ_OPT below, or the fuzzing step would rebuild at -O1.
+  export FUZZ_OPT=${FUZZ_OPT:--O0}
   FUZZ_BUILD_DIR="$build-fuzz" FUZZ_JOBS="$jobs" nice -n 19 "$root/tools/fuzz.sh" --build-only \
     >"$build-fuzz/build.log" 2>&1 &
   fuzz_build=$!

@@ -20,10 +20,10 @@
 #
 # Environment: FUZZ_BUILD_DIR (default build-fuzz), FUZZ_JOBS (default 2), FUZZ_TIMEOUT (seconds one input
 # may take before it counts as a hang; default 25), FUZZ_RSS_MB (resident memory limit; default 2048),
-# FUZZ_MALLOC_MB (the largest single allocation; default the resident limit), FUZZ_ARGS (more libFuzzer options),
-# FUZZ_CMAKE_ARGS (more configure options).
+# FUZZ_MALLOC_MB (the largest single allocation; default the resident limit), FUZZ_OPT (optimisation;
+# default -O1), FUZZ_ARGS (more libFuzzer options), FUZZ_CMAKE_ARGS (more configure options).
 #
-# Warnings are not errors in this build (ATTITUDE_WERROR=OFF): the gcc builds enforce them, and a clang-only
+# Warnings are not errors in this build (ATTITUDE_WERROR=OFF): the other builds enforce them, and a clang-only
 # warning in code under test must not stop the fuzzing of it.
 set -euo pipefail
 
@@ -40,6 +40,9 @@ fi
 build=${FUZZ_BUILD_DIR:-$root/build-fuzz}
 jobs=${FUZZ_JOBS:-2}
 timeout=${FUZZ_TIMEOUT:-25}
+# -O1: the sanitizers' usual level. tools/bootstrap.sh test (CI) builds at -O0, which compiles the framework
+# in about 60 % of the time, for 60 s of fuzzing per target.
+opt=${FUZZ_OPT:--O1}
 # libFuzzer's own limits: 2 GB resident, and no single allocation above it. The MAT-file readers bound what
 # libmatio may allocate before it reads a file (framework/src/mat5_check.cpp), so a damaged .mat costs them
 # no more than a real one; anything that still asks for that much memory is a finding.
@@ -66,7 +69,7 @@ echo "== configuring $build (clang, ATTITUDE_FUZZ=ON, ATTITUDE_SANITIZE=ON)"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DATTITUDE_FUZZ=ON -DATTITUDE_SANITIZE=ON -DATTITUDE_BUILD_TESTS=OFF -DATTITUDE_BUILD_BENCHMARKS=OFF \
   -DATTITUDE_WERROR=OFF -DCMAKE_C_FLAGS=-fsanitize=fuzzer-no-link -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link \
-  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=$opt -g1 -DNDEBUG" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=$opt -g1 -DNDEBUG" \
   ${FUZZ_CMAKE_ARGS:-} >/dev/null
 echo "== building ${targets[*]}"
 build_targets=()
