@@ -42,7 +42,12 @@ endif()
 file(GLOB _data_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/*.cpp)
 add_executable(attitude_data_tests support/main_data.cpp ${_data_sources})
 target_link_libraries(attitude_data_tests PRIVATE attitude_test_support attitude_warnings yaml-cpp)
-catch_discover_tests(attitude_data_tests TEST_PREFIX "data: " PROPERTIES SKIP_RETURN_CODE 77)
+# The development set (84 smartphone recordings) is unpacked once per machine into the attitude cache before
+# any data test runs (tools/dev-datasets.sh: checksum, then xz; nothing when it is already there or when the
+# shared datasets have no archive).
+add_test(NAME "dev-set: unpack" COMMAND ${CMAKE_SOURCE_DIR}/tools/dev-datasets.sh ${ATTITUDE_TEST_DATASETS})
+set_tests_properties("dev-set: unpack" PROPERTIES FIXTURES_SETUP dev_set)
+catch_discover_tests(attitude_data_tests TEST_PREFIX "data: " PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED dev_set)
 
 add_subdirectory(abi)
 add_subdirectory(plugins)

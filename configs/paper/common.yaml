@@ -9,7 +9,9 @@ description: shared settings of the seed paper's studies
 
 vars:
   DATASETS: {env: ATTITUDE_DATASETS, default: "${GRAPH_DIR}/../../../shared/datasets"}
-  TYREX_ROOT: {env: TYREX_ROOT, default: "${DATASETS}/tyrex"}
+  # The 84-recording development set once tools/dev-datasets.sh has unpacked it (the set-up does), else
+  # the six recordings shipped unpacked; TYREX_ROOT picks any other copy (the public 126, say).
+  TYREX_ROOT: {env: TYREX_ROOT, first_existing: ["${ATTITUDE_CACHE}/tyrex-dev/tyrex", "${DATASETS}/tyrex"]}
 
 inputs:
   - name: smartphones

@@ -71,6 +71,16 @@ std::vector<Vec3> hold(const Vec3Stream &s, const std::vector<double> &grid, dou
   return out;
 }
 
+std::size_t count_stale(const Vec3Stream &s, const std::vector<double> &grid, double max_age_s) {
+  std::size_t n = 0;
+  if (!(max_age_s > 0)) return 0;
+  for (const double g : grid) {
+    const std::ptrdiff_t j = last_at_or_before(s.t, g);
+    if (j >= 0 && g - s.t[static_cast<std::size_t>(j)] > max_age_s) ++n;
+  }
+  return n;
+}
+
 std::vector<Vec3> extrapolate_linear(const Vec3Stream &s, const std::vector<double> &grid, double max_age_s,
                                      std::size_t *stale) {
   std::vector<Vec3> out(grid.size());

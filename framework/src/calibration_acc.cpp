@@ -78,7 +78,7 @@ double residuals(const std::vector<Vec3> &u, const Vec9 &p, Eigen::VectorXd &r, 
 }  // namespace
 
 std::vector<SampleRange> detect_static_accelerometer(const Vec3Stream &raw, const AccStaticOptions &o) {
-  check_stream(raw, "accelerometer", 2);
+  check_stream(raw, "accelerometer", 2, !o.file_order);
   const std::vector<double> ma = centred_moving_average_norm(raw, o.window_s);
   const double span = std::floor(o.min_duration_s / mean_dt(raw));  // samples
   std::vector<SampleRange> out;

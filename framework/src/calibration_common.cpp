@@ -20,7 +20,7 @@ std::string num(double v, int digits) {
   return buf;
 }
 
-void check_stream(const Vec3Stream &s, const char *fallback_name, std::size_t min_samples) {
+void check_stream(const Vec3Stream &s, const char *fallback_name, std::size_t min_samples, bool increasing) {
   const std::string name = stream_name(s, fallback_name);
   if (s.t.size() != s.v.size())
     throw Error(name + ": " + std::to_string(s.t.size()) + " times but " + std::to_string(s.v.size()) + " values");
@@ -33,7 +33,7 @@ void check_stream(const Vec3Stream &s, const char *fallback_name, std::size_t mi
     if (!s.v[i].allFinite())
       throw Error(name + ": sample " + std::to_string(i) + " (t = " + num(s.t[i], 10) + " s): non-finite value [" +
                   num(s.v[i].x()) + ", " + num(s.v[i].y()) + ", " + num(s.v[i].z()) + "]");
-    if (i > 0 && !(s.t[i] > s.t[i - 1]))
+    if (increasing && i > 0 && !(s.t[i] > s.t[i - 1]))
       throw Error(name + ": sample " + std::to_string(i) + ": time " + num(s.t[i], 12) +
                   " s does not increase (previous " + num(s.t[i - 1], 12) + " s)");
   }

@@ -18,7 +18,7 @@ namespace attitude {
 using namespace calibration_detail;
 
 std::vector<SampleRange> detect_static_gyroscope(const Vec3Stream &raw, const GyroStaticOptions &o) {
-  check_stream(raw, "gyroscope", 2);
+  check_stream(raw, "gyroscope", 2, !o.file_order);
   const std::vector<double> ma = centred_moving_average_norm(raw, o.window_s);
   std::vector<SampleRange> runs;
   bool open = false;

@@ -12,8 +12,8 @@ namespace attitude::calibration_detail {
 std::string stream_name(const Vec3Stream &s, const char *fallback);
 
 // Throws Error "<name>: ..." unless t and v have the same size, at least `min_samples` samples, every time
-// and value is finite, and the times strictly increase.
-void check_stream(const Vec3Stream &s, const char *fallback_name, std::size_t min_samples);
+// and value is finite, and (if `increasing`) the times strictly increase.
+void check_stream(const Vec3Stream &s, const char *fallback_name, std::size_t min_samples, bool increasing = true);
 
 // Mean sample spacing: the mean of the successive differences (MATLAB mean(diff(t))).
 double mean_dt(const Vec3Stream &s);

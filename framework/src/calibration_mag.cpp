@@ -56,7 +56,7 @@ int sphere_cell(const Vec3 &d) {
 
 MagCalibration calibrate_magnetometer(const Vec3Stream &raw, const MagCalibrationOptions &options) {
   const std::string name = stream_name(raw, "magnetometer");
-  check_stream(raw, "magnetometer", 9);  // 9 unknowns in (2)
+  check_stream(raw, "magnetometer", 9, !options.file_order);  // 9 unknowns in (2)
   const std::size_t n = raw.size();
 
   double c = 0.0;

@@ -67,6 +67,9 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
   int64_t shift_ns = 0;
   double since = opt.wait_s;  // time since the last detection; starts expired
   bool prev_use = true;
+  bool initialised = false;  // the filter has output an attitude
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t last_replayed = kNone;  // the last sample the replay of this step applied
   std::deque<Entry> buffer;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     att_sample s = samples[i];
@@ -92,19 +95,34 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
       if (opt.buffer == GateOptions::Buffer::kAfter && opt.repeat_oldest && buffer.front().index > 0)
         shift_ns += samples[buffer.front().index].t_ns - samples[buffer.front().index - 1].t_ns;
       for (std::size_t b = skip_oldest ? 1 : 0; b < buffer.size(); ++b) {
-        Entry &e = buffer[b];
+        const Entry &e = buffer[b];
+        last_replayed = e.index;
         att_sample past = samples[e.index];
         past.t_ns += shift_ns;
         past.valid &= ~static_cast<uint32_t>(ATT_S_MAG);
-        if (opt.buffer == GateOptions::Buffer::kBefore && (r = save(e.state)) < 0) return fail(i, r, "saving the state");
+        // The buffer keeps each sample's state as it was first computed: a replay does not rewrite it (as the
+        // authors' FIFO; rewriting it with the replayed states moves two of the 84 development recordings by
+        // 0.25-0.54° when a second perturbation starts within replay_s of a replay).
         att_output scratch = make_output();
         r = raw->update(raw, &past, &scratch);
         if (r < 0) return fail(e.index, r, "replay");
-        if (opt.buffer == GateOptions::Buffer::kAfter && (r = save(e.state)) < 0) return fail(i, r, "saving the state");
       }
       for (std::size_t k = 0; k < opt.replay_params.size(); ++k) f.set_param(opt.replay_params[k].first, normal[k]);
     }
+    const bool replayed_now = opt.replay && prev_use && !use && last_replayed != kNone;
     prev_use = use;
+    if (replayed_now && opt.replay_overwrites_current) {
+      // The authors' EKF variant: its replay loop leaves the last replayed sample's data in the variables the
+      // current step then uses, so the current step applies that sample's gyro, accelerometer and
+      // magnetometer (at the current time).
+      const att_sample &last = samples[last_replayed];
+      s.gyro = last.gyro;
+      s.accel = last.accel;
+      s.mag = last.mag;
+      s.valid = (s.valid & ~static_cast<uint32_t>(ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG)) |
+                (last.valid & static_cast<uint32_t>(ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG));
+    }
+    last_replayed = kNone;
     s.t_ns += shift_ns;
     if (!use) s.valid &= ~static_cast<uint32_t>(ATT_S_MAG);
     Entry e{i, {}};
@@ -120,15 +138,23 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
       return fail(i, ATT_OK, "non-finite or non-unit attitude");
     }
     if (!use && has_mag) outputs[i].status |= ATT_ST_MAG_REJECTED;
-    if (opt.replay) {
+    // The sample on which the filter took its first attitude is its initialisation, not an update (the
+    // authors' code initialises from the first sample and buffers updates only): it never enters the
+    // buffer, so a replay never restores an uninitialised state nor applies the first sample again at its
+    // own time.
+    const bool initialised_before = initialised;
+    initialised = initialised || (outputs[i].valid & ATT_O_ATTITUDE) != 0;
+    if (opt.replay && initialised_before) {
       if (opt.buffer == GateOptions::Buffer::kAfter) {
         const att_result rs = save(e.state);
         if (rs < 0) return fail(i, rs, "saving the state");
       }
+      // Keep the samples younger than replay_s (the current one has age 0): replay_s f samples on a grid at
+      // f Hz. (An entry of age exactly replay_s leaves: with it, the 2 Hz benchmark's gated EKF agrees with the
+      // reference on 23 of the 84 development recordings instead of 29, and its mean moves 0.6° further off.)
       buffer.push_back(std::move(e));
-      // Keep the samples of the last replay_s seconds.
       while (!buffer.empty() &&
-             static_cast<double>(samples[i].t_ns - samples[buffer.front().index].t_ns) * 1e-9 > opt.replay_s)
+             static_cast<double>(samples[i].t_ns - samples[buffer.front().index].t_ns) * 1e-9 >= opt.replay_s - 1e-9)
         buffer.pop_front();
     }
   }

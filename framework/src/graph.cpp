@@ -219,16 +219,33 @@ void parse_vars(Ctx &c, const YAML::Node &n) {
     if (v.IsScalar()) {
       get_string(c, v, field, value);
     } else if (v.IsMap()) {
-      check_keys(c, v, field, {"env", "default"});
+      check_keys(c, v, field, {"env", "default", "first_existing"});
       std::string env;
       if (v["env"] && get_string(c, v["env"], field + ".env", env, false)) {
         if (const char *e = std::getenv(env.c_str()); e && *e) value = e;
       }
+      if (v["default"] && v["first_existing"])
+        c.error(v, field, "give either default or first_existing, not both");
       if (value.empty() && v["default"]) get_string(c, v["default"], field + ".default", value);
-      if (value.empty() && !v["default"])
+      if (value.empty() && v["first_existing"]) {
+        // The first path of the list that exists, else the last one (so that what fails names it).
+        std::vector<std::string> candidates;
+        get_string_list(c, v["first_existing"], field + ".first_existing", candidates);
+        if (!candidates.empty()) {
+          value = candidates.back();
+          for (const std::string &p : candidates) {
+            std::error_code ec;
+            if (std::filesystem::exists(p, ec)) {
+              value = p;
+              break;
+            }
+          }
+        }
+      }
+      if (value.empty() && !v["default"] && !v["first_existing"])
         c.error(v, field, "environment variable " + env + " is not set and no default is given");
     } else {
-      c.error(v, field, std::string("expected a string or {env, default}, found ") + kind_name(v));
+      c.error(v, field, std::string("expected a string, {env, default} or {env, first_existing}, found ") + kind_name(v));
     }
     c.vars[name] = value;
   }
@@ -329,6 +346,15 @@ void parse_tyrex(Ctx &c, const YAML::Node &e, const std::string &f, TyrexOptions
       c.error(w, f + ".window_s", "the end must be after the start");
   }
   if (e["skip_s"]) get_double(c, e["skip_s"], f + ".skip_s", t.skip_s, -1e6, 1e6);
+  if (const YAML::Node g = e["gaps"]) {
+    std::string s;
+    if (get_string(c, g, f + ".gaps", s)) {
+      if (s == "drop") t.gaps = TyrexOptions::Gaps::drop;
+      else if (s == "hold") t.gaps = TyrexOptions::Gaps::hold;
+      else c.error(g, f + ".gaps", "'" + s + "': expected drop or hold");
+    }
+  }
+  if (e["max_hold_s"]) get_double(c, e["max_hold_s"], f + ".max_hold_s", t.max_hold_s, 1e-6, 1e6);
   if (const YAML::Node o = e["os_attitude"]) {
     std::string s;
     if (get_string(c, o, f + ".os_attitude", s) && !parse_os_reference(s, t.os_reference))
@@ -367,7 +393,7 @@ void parse_inputs(Ctx &c, const YAML::Node &n, Graph &g) {
     } else if (in.type == "tyrex") {
       check_keys(c, e, f, {"name", "type", "root", "manifest", "wmm", "recordings", "motions", "devices", "platforms",
                            "users", "mag_perturbation", "rate_hz", "alignment", "calibration", "window_s", "skip_s",
-                           "os_attitude", "detectors"});
+                           "gaps", "max_hold_s", "os_attitude", "detectors"});
       parse_tyrex(c, e, f, in.tyrex);
     } else {
       c.error(e["type"], f + ".type", "'" + in.type + "' is not a known input type (expected: broad or tyrex)");
@@ -387,7 +413,7 @@ void parse_gate(Ctx &c, const YAML::Node &n, const std::string &f, GateSpec &gs)
     return;
   }
   check_keys(c, n, f, {"threshold_uT", "reference_uT", "wait", "wait_s", "replay", "replay_s", "buffer", "repeat_oldest",
-                       "replay_params"});
+                       "replay_overwrites_current", "replay_params"});
   GateOptions &o = gs.options;
   if (n["threshold_uT"]) get_double(c, n["threshold_uT"], f + ".threshold_uT", o.threshold_uT, 0.0, 1e6);
   if (n["reference_uT"]) get_double(c, n["reference_uT"], f + ".reference_uT", o.reference_norm_uT, 0.0, 1e6);
@@ -396,6 +422,8 @@ void parse_gate(Ctx &c, const YAML::Node &n, const std::string &f, GateSpec &gs)
   if (n["replay"]) get_bool(c, n["replay"], f + ".replay", o.replay);
   if (n["replay_s"]) get_double(c, n["replay_s"], f + ".replay_s", o.replay_s, 0.0, 3600.0);
   if (n["repeat_oldest"]) get_bool(c, n["repeat_oldest"], f + ".repeat_oldest", o.repeat_oldest);
+  if (n["replay_overwrites_current"])
+    get_bool(c, n["replay_overwrites_current"], f + ".replay_overwrites_current", o.replay_overwrites_current);
   if (const YAML::Node b = n["buffer"]) {
     std::string s;
     if (get_string(c, b, f + ".buffer", s)) {
@@ -567,6 +595,17 @@ void parse_sinks(Ctx &c, const YAML::Node &n, Graph &g) {
   }
 }
 
+}  // namespace
+
+std::string attitude_cache_dir() {
+  if (const char *e = std::getenv("ATTITUDE_CACHE"); e && *e) return e;
+  if (const char *e = std::getenv("XDG_CACHE_HOME"); e && *e) return (std::filesystem::path(e) / "attitude").string();
+  if (const char *e = std::getenv("HOME"); e && *e) return (std::filesystem::path(e) / ".cache" / "attitude").string();
+  return (std::filesystem::temp_directory_path() / "attitude-cache").string();
+}
+
+namespace {
+
 Graph parse_root(Ctx &c, const YAML::Node &root, const std::string &dir) {
   Graph g;
   g.path = c.file;
@@ -576,6 +615,7 @@ Graph parse_root(Ctx &c, const YAML::Node &root, const std::string &dir) {
   }
   check_keys(c, root, "", {"experiment", "description", "vars", "plugin_paths", "inputs", "filters", "sinks", "base", "threads"});
   c.vars["GRAPH_DIR"] = dir;
+  c.vars["ATTITUDE_CACHE"] = attitude_cache_dir();
   parse_vars(c, root["vars"]);
   if (!root["experiment"]) {
     c.problems.push_back(c.file + ": experiment: missing (expected a short name for the results folder)");

@@ -96,7 +96,8 @@ PhonePlatform parse_platform(const std::string &name) {
   throw Error("platform '" + name + "': expected 'android' or 'ios'");
 }
 
-TimedTable read_timed_table(const std::string &path, std::size_t min_cols, std::size_t max_cols) {
+TimedTable read_timed_table(const std::string &path, std::size_t min_cols, std::size_t max_cols, TimeOrder order,
+                            std::vector<std::string> *warnings) {
   TextTableOptions opt;
   opt.delimiter = ' ';
   opt.min_cols = min_cols;
@@ -110,7 +111,12 @@ TimedTable read_timed_table(const std::string &path, std::size_t min_cols, std::
   t.lines = std::move(tt.lines);
   const std::size_t n = t.rows();
   if (n == 0) throw Error(path + ": no samples");
+  std::size_t back = 0, first_back = 0;
   for (std::size_t i = 1; i < n; ++i) {
+    if (!(t.at(i, 0) > t.at(i - 1, 0)) && order == TimeOrder::file_order) {
+      if (!back++) first_back = i;
+      continue;
+    }
     if (!(t.at(i, 0) > t.at(i - 1, 0))) {
       std::ostringstream s;
       s.precision(12);
@@ -118,6 +124,15 @@ TimedTable read_timed_table(const std::string &path, std::size_t min_cols, std::
         << " s (line " << t.lines[i - 1] << "); times must increase strictly";
       throw Error(s.str());
     }
+  }
+  if (back && warnings) {
+    std::ostringstream s;
+    s.precision(12);
+    s << path << ":" << t.lines[first_back] << ": time " << t.at(first_back, 0) << " s is not after the previous sample's "
+      << t.at(first_back - 1, 0) << " s";
+    if (back > 1) s << " (and " << back - 1 << " more such lines)";
+    s << "; the samples are kept in file order";
+    warnings->push_back(s.str());
   }
   return t;
 }
@@ -158,20 +173,23 @@ double read_time_alignment(const std::string &path) {
   return t.values[0];
 }
 
-PhoneRecording read_android_recording(const std::string &folder) {
+PhoneRecording read_android_recording(const std::string &folder, const PhoneReadOptions &options) {
   const char *kind = "Android";
   PhoneRecording r;
+  auto table = [&](const std::string &file, std::size_t min_cols, std::size_t max_cols = 0) {
+    return read_timed_table(required_file(folder, file, kind), min_cols, max_cols, options.times, &r.warnings);
+  };
   r.folder = folder;
   r.name = fs::path(folder).filename().string();
   if (r.name.empty()) r.name = fs::path(folder).parent_path().filename().string();
   r.platform = PhonePlatform::android;
 
-  const TimedTable acc = read_timed_table(required_file(folder, "accelerometer.txt", kind), 4);
-  const TimedTable gyr = read_timed_table(required_file(folder, "gyroscope.txt", kind), 7);
-  const TimedTable mag = read_timed_table(required_file(folder, "magnetometer.txt", kind), 7);
-  const TimedTable gyr_cal = read_timed_table(required_file(folder, "gyroscope-calibrated.txt", kind), 4);
-  const TimedTable mag_cal = read_timed_table(required_file(folder, "magnetometer-calibrated.txt", kind), 4);
-  const TimedTable rv = read_timed_table(required_file(folder, "rotation-vector.txt", kind), 5, 6);
+  const TimedTable acc = table("accelerometer.txt", 4);
+  const TimedTable gyr = table("gyroscope.txt", 7);
+  const TimedTable mag = table("magnetometer.txt", 7);
+  const TimedTable gyr_cal = table("gyroscope-calibrated.txt", 4);
+  const TimedTable mag_cal = table("magnetometer-calibrated.txt", 4);
+  const TimedTable rv = table("rotation-vector.txt", 5, 6);
 
   r.accelerometer = vec3_stream(acc, 1, "accelerometer");
   r.gyroscope = vec3_stream(gyr, 1, "gyroscope");
@@ -199,9 +217,12 @@ PhoneRecording read_android_recording(const std::string &folder) {
   return r;
 }
 
-PhoneRecording read_ios_recording(const std::string &folder) {
+PhoneRecording read_ios_recording(const std::string &folder, const PhoneReadOptions &options) {
   const char *kind = "iOS";
   PhoneRecording r;
+  auto table = [&](const std::string &file, std::size_t min_cols) {
+    return read_timed_table(required_file(folder, file, kind), min_cols, 0, options.times, &r.warnings);
+  };
   r.folder = folder;
   r.name = fs::path(folder).filename().string();
   if (r.name.empty()) r.name = fs::path(folder).parent_path().filename().string();
@@ -219,11 +240,11 @@ PhoneRecording read_ios_recording(const std::string &folder) {
   }
   const double t0 = r.boot_time_s;
 
-  const TimedTable acc = read_timed_table(required_file(folder, "accelerometer.txt", kind), 4);
-  const TimedTable gyr = read_timed_table(required_file(folder, "gyroscope.txt", kind), 4);
-  const TimedTable mag = read_timed_table(required_file(folder, "magnetometer.txt", kind), 4);
-  const TimedTable mag_cal = read_timed_table(required_file(folder, "magnetometer-calibrated.txt", kind), 5);
-  const TimedTable att = read_timed_table(required_file(folder, "attitude.txt", kind), 5);
+  const TimedTable acc = table("accelerometer.txt", 4);
+  const TimedTable gyr = table("gyroscope.txt", 4);
+  const TimedTable mag = table("magnetometer.txt", 4);
+  const TimedTable mag_cal = table("magnetometer-calibrated.txt", 5);
+  const TimedTable att = table("attitude.txt", 5);
 
   // Core Motion reports acceleration in g with gravity pointing down (-1 g on z lying face up); the
   // specific force convention (+g up at rest) is a := -9.80665 a.
@@ -251,17 +272,17 @@ PhoneRecording read_ios_recording(const std::string &folder) {
   return r;
 }
 
-PhoneRecording read_phone_recording(const std::string &folder, PhonePlatform platform) {
-  return platform == PhonePlatform::ios ? read_ios_recording(folder) : read_android_recording(folder);
+PhoneRecording read_phone_recording(const std::string &folder, PhonePlatform platform, const PhoneReadOptions &options) {
+  return platform == PhonePlatform::ios ? read_ios_recording(folder, options) : read_android_recording(folder, options);
 }
 
-PhoneRecording read_phone_recording(const std::string &folder) {
+PhoneRecording read_phone_recording(const std::string &folder, const PhoneReadOptions &options) {
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) throw Error(folder + ": not a folder (expected a phone recording)");
   if (!optional_file(folder, "description.txt").empty() || !optional_file(folder, "attitude.txt").empty())
-    return read_ios_recording(folder);
+    return read_ios_recording(folder, options);
   if (!optional_file(folder, "rotation-vector.txt").empty() || !optional_file(folder, "record.properties").empty())
-    return read_android_recording(folder);
+    return read_android_recording(folder, options);
   throw Error(folder + ": neither an iOS recording (description.txt, attitude.txt) nor an Android one "
                        "(rotation-vector.txt, record.properties)");
 }

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 namespace attitude {
@@ -106,34 +107,48 @@ std::vector<ManifestEntry> tyrex_selection(const TyrexOptions &o, std::vector<st
   return out;
 }
 
-std::shared_ptr<const CalibrationSet> TyrexCalibrationCache::get(const TyrexTrial &t, double mag_norm_uT, double gravity) {
+std::shared_ptr<const CalibrationSet> TyrexCalibrationCache::get(const TyrexTrial &t, double mag_norm_uT, double gravity,
+                                                                 std::vector<std::string> *warnings) {
   const std::string key = t.calib_acc_folder + "|" + t.calib_gyr_folder + "|" + t.calib_mag_folder;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (auto it = sets_.find(key); it != sets_.end()) return it->second;
-  auto set = std::make_shared<CalibrationSet>();
-  set->name = t.entry.calib_set;
-  auto with_folder = [](const std::string &folder, auto &&fn) {
-    try {
-      return fn();
-    } catch (const std::exception &e) {
-      throw Error("calibration from " + folder + ": " + e.what());
-    }
-  };
-  set->accelerometer = with_folder(t.calib_acc_folder, [&] {
-    AccCalibrationOptions opt;
-    opt.gravity = gravity;
-    return calibrate_accelerometer(read_phone_recording(t.calib_acc_folder).accelerometer, opt).calibration;
-  });
-  set->gyroscope = with_folder(t.calib_gyr_folder, [&] {
-    return calibrate_gyroscope(read_phone_recording(t.calib_gyr_folder).gyroscope).calibration;
-  });
-  set->magnetometer = with_folder(t.calib_mag_folder, [&] {
-    MagCalibrationOptions opt;
-    opt.reference_norm = mag_norm_uT;
-    return calibrate_magnetometer(read_phone_recording(t.calib_mag_folder).magnetometer, opt).calibration;
-  });
-  sets_[key] = set;
-  return set;
+  auto it = sets_.find(key);
+  if (it == sets_.end()) {
+    Entry entry;
+    auto set = std::make_shared<CalibrationSet>();
+    set->name = t.entry.calib_set;
+    PhoneReadOptions read;
+    read.times = TimeOrder::file_order;
+    auto with_folder = [&](const std::string &folder, auto &&fn) {
+      try {
+        PhoneRecording p = read_phone_recording(folder, read);
+        for (std::string &w : p.warnings) entry.warnings.push_back("calibration set " + set->name + ": " + w);
+        return fn(p);
+      } catch (const std::exception &e) {
+        throw Error("calibration from " + folder + ": " + e.what());
+      }
+    };
+    set->accelerometer = with_folder(t.calib_acc_folder, [&](const PhoneRecording &p) {
+      AccCalibrationOptions opt;
+      opt.gravity = gravity;
+      opt.detection.file_order = true;
+      return calibrate_accelerometer(p.accelerometer, opt).calibration;
+    });
+    set->gyroscope = with_folder(t.calib_gyr_folder, [&](const PhoneRecording &p) {
+      GyroStaticOptions opt;
+      opt.file_order = true;
+      return calibrate_gyroscope(p.gyroscope, opt).calibration;
+    });
+    set->magnetometer = with_folder(t.calib_mag_folder, [&](const PhoneRecording &p) {
+      MagCalibrationOptions opt;
+      opt.reference_norm = mag_norm_uT;
+      opt.file_order = true;
+      return calibrate_magnetometer(p.magnetometer, opt).calibration;
+    });
+    entry.set = set;
+    it = sets_.emplace(key, std::move(entry)).first;
+  }
+  if (warnings) warnings->insert(warnings->end(), it->second.warnings.begin(), it->second.warnings.end());
+  return it->second.set;
 }
 
 Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entry, TyrexCalibrationCache &cache) {
@@ -144,7 +159,9 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
   const EarthReference ref = tyrex_reference(o.wmm_folder);
 
   std::shared_ptr<const CalibrationSet> own;
-  if (needs_own(o.acc) || needs_own(o.gyr) || needs_own(o.mag)) own = cache.get(trial, ref.mag_ref_uT.norm(), ref.gravity);
+  std::vector<std::string> calibration_warnings;
+  if (needs_own(o.acc) || needs_own(o.gyr) || needs_own(o.mag))
+    own = cache.get(trial, ref.mag_ref_uT.norm(), ref.gravity, &calibration_warnings);
   // The OS gyro exists on Android only (on iOS "os" is the raw stream); the OS never calibrates the
   // accelerometer for the benchmark ("os" accelerometer = raw).
   const Vec3Stream none;
@@ -155,10 +172,12 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
   // Grid on the phone clock, every sensor held (or the magnetometer extrapolated).
   const Span span = common_span({&acc, &gyr, &mag});
   const std::vector<double> grid = uniform_grid(span.first, span.last, o.rate_hz);
-  std::size_t stale_a = 0, stale_w = 0, stale_m = 0;
-  const std::vector<Vec3> a = hold(acc, grid, o.max_hold_s, &stale_a), w = hold(gyr, grid, o.max_hold_s, &stale_w);
-  const std::vector<Vec3> m = o.extrapolate_mag ? extrapolate_linear(mag, grid, o.max_hold_s, &stale_m)
-                                                : hold(mag, grid, o.max_hold_s, &stale_m);
+  const bool drop = o.gaps == TyrexOptions::Gaps::drop;
+  const double max_age = drop ? o.max_hold_s : 0.0;
+  const std::vector<Vec3> a = hold(acc, grid, max_age), w = hold(gyr, grid, max_age);
+  const std::vector<Vec3> m = o.extrapolate_mag ? extrapolate_linear(mag, grid, max_age) : hold(mag, grid, max_age);
+  const std::size_t stale_a = count_stale(acc, grid, o.max_hold_s), stale_w = count_stale(gyr, grid, o.max_hold_s),
+                    stale_m = count_stale(mag, grid, o.max_hold_s);
   const std::vector<Quat> os = p.os_attitude.empty() ? std::vector<Quat>(grid.size(), nan_quat()) : slerp_truth(p.os_attitude, grid);
 
   // Estimate times on the mocap clock; integral nanosecond steps when 1e9 / rate is an integer.
@@ -226,9 +245,13 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
   r.info["calibration"] = std::string(calibration_choice_name(o.mag)) + "/" + calibration_choice_name(o.gyr) + "/" +
                           calibration_choice_name(o.acc);
   r.info["grid_samples"] = std::to_string(grid.size());
+  r.warnings.insert(r.warnings.end(), calibration_warnings.begin(), calibration_warnings.end());
   auto warn_stale = [&](std::size_t n, const Vec3Stream &st) {
-    if (n) r.warnings.push_back(std::to_string(n) + " grid samples without the " + st.name + " (no sample in the last " +
-                                std::to_string(o.max_hold_s) + " s)");
+    if (!n) return;
+    char age[32];
+    std::snprintf(age, sizeof age, "%g", o.max_hold_s);
+    r.warnings.push_back(std::to_string(n) + " grid samples " + (drop ? "without the " : "hold a stale ") + st.name +
+                         " (no sample in the last " + age + " s; gaps: " + (drop ? "drop" : "hold") + ")");
   };
   warn_stale(stale_w, gyr);
   warn_stale(stale_a, acc);

@@ -253,6 +253,7 @@ class Choukroun {
     if (mag_ok && !use_mag) out.status |= ATT_ST_MAG_SKIPPED;  // no reference field yet
 
     Vec4 x = vec4(state.q);
+    const Vec4 x_start = x;  // the attitude the step starts from: the gyro noise enters there (Ξ(q) ε)
     Eigen::Map<Mat4> P(state.P.data());
 
     // Time update: q⁻ = Φ q, P⁻ = Φ P Φᵀ + Q. Without a usable gyro the attitude is held (Φ = I) and the
@@ -266,7 +267,10 @@ class Choukroun {
     const double qvar = p.process_noise == ProcessNoise::kDiscrete
                             ? 0.25 * s.dt * s.dt * p.sigma_gyro * p.sigma_gyro
                             : 0.25 * s.dt * p.gyro_noise_density * p.gyro_noise_density;
-    if (std::isfinite(qvar)) P += qvar * (Mat4::Identity() - x * x.transpose());  // ¼ Ξ Σ Ξᵀ = ¼ σ² (I − q qᵀ)
+    // ¼ Ξ(q) Σ Ξ(q)ᵀ = ¼ σ² (I − q qᵀ) with q the step's starting attitude, as derived in the header (and as
+    // the authors' benchmark computes it: with Ξ(q⁻) instead, seven of its 84 development recordings, all
+    // running ones, move by 0.15-0.46°).
+    if (std::isfinite(qvar)) P += qvar * (Mat4::Identity() - x_start * x_start.transpose());
     const double tr = P.trace();
     if (tr > kMaxTrace) P *= kMaxTrace / tr;
 

@@ -4,7 +4,7 @@
 // Model: A. M. Sabatini, "Kalman-filter-based orientation determination using inertial/magnetic sensors:
 // observability analysis and performance evaluation", Sensors 11, 2011: the state is the quaternion, the
 // gyro drives the prediction, gravity and the earth field are vector measurements (here without
-// Sabatini's bias states, as the benchmark runs it). Behaviour to match: benchmark-protocol.md §4 "Ekf".
+// Sabatini's bias states, as the benchmark runs it). Behaviour to match: docs/benchmark-protocol.md §4 "Ekf".
 // The Jacobians are derived below, in this project's convention (Hamilton, scalar first,
 // q = q_world_from_body, v_world = R(q) v_body).
 //
@@ -12,13 +12,18 @@
 // right product, q ⊗ p = C(p) q. For unit q, Ξ Ξᵀ = I₄ − q qᵀ.
 //
 // Prediction, with the gyro sample ω of the step (rad/s):
-//     propagation: first_order   p = [1, ½ dt ω] / |·|       (the benchmark's C([1, ½dt ω]) q; normalised
-//                                here, which changes the step by O((|ω|dt)²) and keeps F orthogonal)
-//     propagation: exact         p = exp(ω dt) = [cos(|ω|dt/2), sin(|ω|dt/2) ω/|ω|]   (the "EkfExp" variant)
+//     propagation: first_order      p = [1, ½ dt ω] / |·|    (normalised: F orthogonal, |q⁻| = 1)
+//     propagation: first_order_raw  p = [1, ½ dt ω]          (the benchmark's Ekf, C([1, ½dt ω]) q: q⁻ keeps
+//                                   |q⁻| = √(1 + |½ dt ω|²) into the update, F scales P by the same factor,
+//                                   and only the corrected q is normalised. Normalising q⁻ first, as
+//                                   first_order does, moves the benchmark's scores by O((|ω|dt)²): up to 0.8°
+//                                   at 100 Hz on running recordings, 0.5° in the 10 Hz mean, 5° at 2 Hz)
+//     propagation: exact            p = exp(ω dt) = [cos(|ω|dt/2), sin(|ω|dt/2) ω/|ω|]   (the "EkfExp" variant)
 //     q⁻ = q ⊗ p = F q,  F = C(p);   P⁻ = F P Fᵀ + Q,
 // where a gyro noise ε (σ_g per axis and sample) adds q ⊗ [0, ½ dt ε] = ½ dt Ξ(q) ε, so
 //     Q = (dt/2)² Ξ(q) Σ_g Ξ(q)ᵀ = (dt/2)² σ_g² (I₄ − q qᵀ).
 // Measurement, a and m normalised, references a_r = [0, 0, 1] and m_r (unit):
+// (R(q⁻) is the rotation of q⁻/|q⁻|; the Jacobians take q⁻ as it is.)
 //     residual: se   dz = [m_r − R(q⁻) m;  a_r − R(q⁻) a],     H = [J_SE(q⁻, m); J_SE(q⁻, a)]
 //                    (measurements rotated into the earth frame: the benchmark's Ekf)
 //     residual: es   dz = [m − R(q⁻)ᵀ m_r; a − R(q⁻)ᵀ a_r],   H = [J_ES(q⁻, m_r); J_ES(q⁻, a_r)]
@@ -72,7 +77,7 @@ using Mat43 = Eigen::Matrix<double, 4, 3>;
 using Mat34 = Eigen::Matrix<double, 3, 4>;
 using Mat3 = Eigen::Matrix<double, 3, 3>;
 
-enum class Propagation : int { kFirstOrder = 0, kExact = 1 };
+enum class Propagation : int { kFirstOrder = 0, kExact = 1, kFirstOrderRaw = 2 };
 enum class Jacobian : int { kShort = 0, kLong = 1 };
 enum class Residual : int { kSE = 0, kES = 1 };
 
@@ -180,9 +185,11 @@ class Ekf {
         sdk::real<Params>(4, "p0", &Params::p0, 0.01, 1e-12, 0.25, "",
                           "initial covariance P0 = p0 I4 of the quaternion (attitude variance 4 p0 rad^2 per axis)"),
         sdk::enumeration<Params, Propagation>(5, "propagation", &Params::propagation, Propagation::kFirstOrder,
-                                              {"first_order", "exact"},
-                                              "gyro step q (x) [1, dt w/2] (the benchmark's Ekf) or the exact "
-                                              "exponential (its EkfExp)",
+                                              {"first_order", "exact", "first_order_raw"},
+                                              "gyro step q (x) [1, dt w/2] normalised, the exact exponential (the "
+                                              "benchmark's EkfExp), or q (x) [1, dt w/2] left unnormalised until "
+                                              "after the update (the benchmark's Ekf: F, P and the Jacobians see "
+                                              "|q-| > 1)",
                                               sdk::kRuntime),
         sdk::enumeration<Params, Jacobian>(6, "jacobian", &Params::jacobian, Jacobian::kShort, {"short", "long"},
                                            "measurement Jacobian of R(q) written with the unit-norm identity "
@@ -254,13 +261,18 @@ class Ekf {
     const Mat4 Qn = std::isfinite(qvar) ? Mat4(qvar * (Mat4::Identity() - x * x.transpose())) : Mat4::Zero();
     if (gyro_ok) {
       const V3 w = pm::v3(r.gyro);
-      const Q step = p.propagation == Propagation::kExact ? pm::exp_rotvec(s.dt * w) : first_order_step(w, s.dt);
+      const V3 h = (0.5 * s.dt) * w;
+      const Q step = p.propagation == Propagation::kExact         ? pm::exp_rotvec(s.dt * w)
+                     : p.propagation == Propagation::kFirstOrderRaw ? Q{1.0, h.x, h.y, h.z}
+                                                                   : first_order_step(w, s.dt);
       const Mat4 F = right_matrix(step);
       x = F * x;
       P = F * P * F.transpose();
     }
     P += Qn;
-    x.normalize();  // F is orthogonal: only rounding
+    // F is orthogonal up to rounding, except for first_order_raw, whose |q-| = |[1, dt w/2]| is kept into the
+    // update (the benchmark's Ekf normalises only the result).
+    if (p.propagation != Propagation::kFirstOrderRaw || !x.allFinite()) x.normalize();
     const double tr = P.trace();
     if (tr > kMaxTrace) P *= kMaxTrace / tr;
 
@@ -297,7 +309,7 @@ class Ekf {
     Eigen::Matrix<double, M, 4> H;
     Eigen::Matrix<double, M, 1> dz;
     Eigen::Matrix<double, M, M> R = Eigen::Matrix<double, M, M>::Zero();
-    const Q q = quat(x);
+    const Q q = quat(x.normalized());  // the rotation of q- (normalised: the benchmark's quatrotate normalises)
     for (int i = 0; i < N; ++i) {
       const auto k = static_cast<std::size_t>(i);
       if (p.residual == Residual::kSE) {

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -14,11 +15,24 @@ using namespace attitude;
 using namespace attitude::test;
 
 TEST_CASE("every dataset MAT-file passes the structure check, far inside its limits", "[mat5]") {
+  // Whatever the datasets hold (the folders follow the data, not a count of it): the shipped trial, every
+  // BROAD trial, the six unpacked Qualisys files and, once unpacked, the development set's.
   std::vector<std::string> files = {source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat"};
-  for (const char *dir : {"broad/mat", "tyrex/qualisys"})
-    for (const auto &e : std::filesystem::directory_iterator(dataset_file(dir)))
-      if (e.path().extension() == ".mat") files.push_back(e.path().string());
-  REQUIRE(files.size() == 10);  // 1 shipped + 3 BROAD + 6 Qualisys
+  std::vector<std::string> dirs = {dataset_file("broad/mat"), dataset_file("tyrex/qualisys")};
+  if (!tyrex_dev().empty()) dirs.push_back(tyrex_dev() + "/qualisys");
+  std::size_t per_dir_min = files.size();
+  for (const std::string &dir : dirs) {
+    std::size_t n = 0;
+    for (const auto &e : std::filesystem::directory_iterator(dir))
+      if (e.path().extension() == ".mat") {
+        files.push_back(e.path().string());
+        ++n;
+      }
+    INFO(dir);
+    CHECK(n >= 1);  // a folder that the datasets name holds MAT-files
+    per_dir_min = std::min(per_dir_min, n);
+  }
+  REQUIRE(per_dir_min >= 1);
   const Mat5Limits limits;
   std::ostringstream table;
   for (const std::string &f : files) {

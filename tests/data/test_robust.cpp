@@ -71,7 +71,7 @@ TEST_CASE("robust and every filter on BROAD, 9D and 6D", "[broad][robust]") {
     {"triad",   {{13.027, 86.935, 76.415}, {11.756, 74.426, 69.224}, {5.648, 51.271, 37.205}, {n, n, n}}},
     {"fourati", {{3.743, 14.697, 12.066}, {3.671, 13.798, 11.467}, {0.732, 5.091, 3.774}, {0.655, 7.564, 4.501}}},
     {"martin",  {{2.979, 20.543, 18.494}, {2.915, 16.931, 16.544}, {0.614, 11.680, 8.322}, {0.607, 12.069, 8.233}}},
-    {"choukroun", {{2.771, 8.843, 7.604}, {2.657, 6.473, 7.021}, {0.787, 6.029, 2.922}, {0.789, 8.933, 4.786}}},
+    {"choukroun", {{2.767, 8.554, 7.360}, {2.653, 6.027, 6.761}, {0.788, 6.072, 2.911}, {0.789, 8.892, 4.771}}},
     {"ekf",     {{2.238, 7.593, 4.761}, {2.115, 4.548, 2.952}, {0.730, 6.081, 3.736}, {0.666, 8.367, 4.765}}},
     {"renaudin", {{3.565, 11.356, 8.785}, {3.282, 7.899, 6.509}, {1.393, 8.167, 5.905}, {0.687, 12.872, 8.715}}},
     {"vqf",     {{1.986, 4.077, 4.042}, {1.893, 3.699, 3.858}, {0.599, 1.716, 1.206}, {0.599, 1.716, 1.206}}},
@@ -110,6 +110,7 @@ TEST_CASE("robust and every filter on BROAD, 9D and 6D", "[broad][robust]") {
 // c_complementary use no magnetometer: their heading stays where it started.
 TEST_CASE("robust and the filters outside the benchmark on the six phone recordings", "[tyrex][robust]") {
   setenv("ATTITUDE_DATASETS", datasets().c_str(), 1);
+  setenv("TYREX_ROOT", dataset_file("tyrex").c_str(), 1);  // the six, not the development set
   const std::string yaml = "experiment: robust-phones\nbase: " + source_dir() +
                            "/configs/tyrex/benchmark.yaml\nfilters:\n  - {plugin: robust}\n  - {plugin: vqf}\n"
                            "  - {plugin: mekf}\n  - {plugin: martin}\n  - {plugin: triad}\n  - {plugin: gyro}\n"

@@ -1,6 +1,7 @@
 #include "support.hpp"
 
 #include <attitude/error.hpp>
+#include <attitude/graph.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -35,6 +36,12 @@ std::string datasets() {
   else d = ATTITUDE_TEST_DEFAULT_DATASETS;
   std::error_code ec;
   return fs::is_directory(d, ec) ? d : std::string();
+}
+
+std::string tyrex_dev() {
+  const fs::path root = fs::path(attitude_cache_dir()) / "tyrex-dev" / "tyrex";
+  std::error_code ec;
+  return fs::is_regular_file(root / "manifest.csv", ec) ? root.string() : std::string();
 }
 
 std::string dataset_file(const std::string &relative) {

@@ -21,6 +21,10 @@ const FilterEntry &filter(const std::string &id);  // fails the test if absent
 std::string datasets();
 // Path of a file under datasets(); throws if datasets() is empty.
 std::string dataset_file(const std::string &relative);
+// The development set of the smartphone benchmark (84 recordings) as tools/dev-datasets.sh unpacked it
+// (<attitude cache>/tyrex-dev/tyrex; CTest's "dev-set: unpack" fixture runs the script first), or "" if it is
+// not there (no archive in the shared datasets).
+std::string tyrex_dev();
 // The folder the built test plugins (misbehaving ones included) are in.
 std::string test_plugin_dir();
 std::string source_dir();

@@ -276,7 +276,8 @@ M4 matrix_of(F f) {
 }
 
 // An independent statement of Algorithm 5 with Eigen's quaternion product: Φ is the map x -> x ⊗ exp(ω dt),
-// H the map x -> −½ (r ⊗ x − x ⊗ b) (zero exactly when r = R(x) b), Ξ Σ Ξᵀ = σ² (I − x xᵀ) for unit x.
+// H the map x -> −½ (r ⊗ x − x ⊗ b) (zero exactly when r = R(x) b), Ξ Σ Ξᵀ = σ² (I − x xᵀ) for unit x
+// (the process noise's Ξ at the step's start, the measurement noise's at the prediction).
 struct Oracle {
   V4 x;
   M4 P;
@@ -284,8 +285,9 @@ struct Oracle {
     const double ang = w.norm() * dt;
     const Quat dq = ang > 0 ? Quat(Eigen::AngleAxisd(ang, w.normalized())) : Quat::Identity();
     const M4 Phi = matrix_of([&](const Quat &q) { return q * dq; });
+    const V4 x0 = x;  // the gyro noise enters at the step's start: ½ dt x0 ⊗ [0, ε]
     x = (Phi * x).normalized();
-    P = Phi * P * Phi.transpose() + 0.25 * dt * dt * kSigmaG * kSigmaG * (M4::Identity() - x * x.transpose());
+    P = Phi * P * Phi.transpose() + 0.25 * dt * dt * kSigmaG * kSigmaG * (M4::Identity() - x0 * x0.transpose());
     Eigen::Matrix<double, 8, 4> H;
     Eigen::Matrix<double, 8, 8> R = Eigen::Matrix<double, 8, 8>::Zero();
     const std::pair<Vec3, Vec3> pairs[] = {{m.normalized(), mref}, {a.normalized(), kUp}};

@@ -32,6 +32,9 @@ std::vector<double> uniform_grid(double first, double last, double rate_hz);
 std::vector<Vec3> hold(const Vec3Stream &s, const std::vector<double> &grid, double max_age_s = 0.0,
                        std::size_t *stale = nullptr);
 
+// How many grid times have a last sample older than max_age_s (> 0) in s: the samples hold() would drop.
+std::size_t count_stale(const Vec3Stream &s, const std::vector<double> &grid, double max_age_s);
+
 // Causal linear extrapolation from the last two samples at or before each grid time (the seed paper's
 // handling of the slower magnetometer); the first sample alone is held. max_age_s and stale as hold().
 std::vector<Vec3> extrapolate_linear(const Vec3Stream &s, const std::vector<double> &grid, double max_age_s = 0.0,

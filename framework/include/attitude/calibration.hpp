@@ -56,6 +56,9 @@ struct MagCalibrationOptions {
   // uT. The calibrated field's mean norm over the recording is set to this value. <= 0 keeps the ellipsoid
   // normalisation alone (M = V diag(min r / r_i) V^T: calibrated norm = the smallest radius).
   double reference_norm = 47.056;
+  // Accept times that do not increase (the samples are a sequence in file order: a calibration recording
+  // read with TimeOrder::file_order). false: such a time is an Error.
+  bool file_order = false;
 };
 
 struct MagCalibration {
@@ -86,6 +89,7 @@ struct AccStaticOptions {
   // The benchmark closes a run only on a non-static sample, so a run still open at the end of the recording
   // is not a segment (false, the default). true counts it like any other run.
   bool count_final_run = false;
+  bool file_order = false;  // accept times that do not increase (as MagCalibrationOptions::file_order)
 };
 
 // The benchmark's detector: maximal runs of static samples whose index span (last - first) exceeds
@@ -135,6 +139,7 @@ struct GyroStaticOptions {
   // The benchmark never applies min_duration_s to the last segment (its loop only tests a segment when it
   // has a successor). true reproduces that; false applies the rule to every segment.
   bool keep_last_segment = true;
+  bool file_order = false;  // accept times that do not increase (as MagCalibrationOptions::file_order)
 };
 
 // Maximal runs of static samples, merged across short gaps (the merged segment includes the gap's

@@ -35,6 +35,10 @@ struct GateOptions {
   // variant does. Time must increase at the ABI, so after each replay the filter's clock runs one sample
   // period ahead of the recording's (the outputs keep the recording's times).
   bool repeat_oldest = false;
+  // After a replay, the current sample is processed with the data (gyro, accelerometer, magnetometer) of the
+  // last replayed sample, at the current time: the authors' EKF variant's replay loop overwrites the
+  // current sample's variables. Off by default: a quirk to reproduce, not a technique.
+  bool replay_overwrites_current = false;
   // Parameters set for the duration of a replay and restored afterwards (e.g. a larger gain).
   std::vector<std::pair<std::string, std::vector<double>>> replay_params;
 };

@@ -121,6 +121,10 @@ void resolve_graph(Graph &g, const PluginRegistry &registry);
 
 // Expands ${NAME} in `s`: graph vars first, then GRAPH_DIR, then the environment. Unknown names are
 // reported through `unknown` (and left empty).
+// The folder of the project's machine-wide cache (the unpacked development set, tools/dev-datasets.sh):
+// ATTITUDE_CACHE, else $XDG_CACHE_HOME/attitude, else ~/.cache/attitude. Graphs see it as ${ATTITUDE_CACHE}.
+std::string attitude_cache_dir();
+
 std::string substitute(const std::string &s, const std::map<std::string, std::string> &vars,
                        std::vector<std::string> *unknown = nullptr);
 

@@ -61,19 +61,33 @@ struct PhoneRecording {
   // record.properties (Android) or description.txt (iOS) as "Section.Key" -> value, e.g.
   // "Device.Model" -> "Nexus 5", "Time.StartTime" -> "1464686052", "Time.BootTime" -> "55865.0779".
   std::map<std::string, std::string> properties;
+  // What the reader did about what it found (times kept in file order, see PhoneReadOptions).
+  std::vector<std::string> warnings;
+};
+
+// How a reader treats a time that is not after the previous line's.
+//   strict      an Error naming the file and line (the default: a recording's streams are aligned on
+//               their times, which must increase).
+//   file_order  the samples are kept in file order and a warning names the first such line and counts them:
+//               for calibration recordings, used as a set of samples (static segments, means), as the
+//               reference pipeline reads them. calib_acc_Nexus5_d4 steps back 0.9 s in every stream.
+enum class TimeOrder { strict, file_order };
+struct PhoneReadOptions {
+  TimeOrder times = TimeOrder::strict;
 };
 
 // Android folder: accelerometer.txt, gyroscope.txt, magnetometer.txt, gyroscope-calibrated.txt,
 // magnetometer-calibrated.txt, rotation-vector.txt are required; record.properties and timeAlignment.txt
 // are read if present; linear-acceleration.txt is not read (the benchmark does not use it).
-PhoneRecording read_android_recording(const std::string &folder);
+PhoneRecording read_android_recording(const std::string &folder, const PhoneReadOptions &options = {});
 // iOS folder: accelerometer.txt, gyroscope.txt, magnetometer.txt, magnetometer-calibrated.txt,
 // attitude.txt and description.txt (for BootTime) are required; timeAlignment.txt is read if present.
-PhoneRecording read_ios_recording(const std::string &folder);
-PhoneRecording read_phone_recording(const std::string &folder, PhonePlatform platform);
+PhoneRecording read_ios_recording(const std::string &folder, const PhoneReadOptions &options = {});
+PhoneRecording read_phone_recording(const std::string &folder, PhonePlatform platform,
+                                    const PhoneReadOptions &options = {});
 // Platform from the folder's contents: description.txt or attitude.txt -> iOS; rotation-vector.txt or
 // record.properties -> Android; else Error.
-PhoneRecording read_phone_recording(const std::string &folder);
+PhoneRecording read_phone_recording(const std::string &folder, const PhoneReadOptions &options = {});
 
 // The pieces, for other readers and tests.
 
@@ -90,7 +104,10 @@ struct TimedTable {
 };
 // Throws Error "<path>:<line>: ..." (wrong column count, not a finite number, time not after the previous
 // line's) or "<path>: no samples" for a table without rows.
-TimedTable read_timed_table(const std::string &path, std::size_t min_cols, std::size_t max_cols = 0);
+// With TimeOrder::file_order a time not after the previous one is kept, and `warnings` (if given) gets one
+// line naming the first such line and the count.
+TimedTable read_timed_table(const std::string &path, std::size_t min_cols, std::size_t max_cols = 0,
+                            TimeOrder order = TimeOrder::strict, std::vector<std::string> *warnings = nullptr);
 
 // An INI file: "[Section]" lines, "key = value" lines (split at the first '='; both sides trimmed), blank
 // lines and lines starting with ';' or '#'. Keys are returned as "Section.key" ("key" before any section).

@@ -55,8 +55,12 @@ struct TyrexOptions {
   CalibrationChoice acc = CalibrationChoice::own, gyr = CalibrationChoice::own, mag = CalibrationChoice::own;
   double window_start_s = 0.0, window_end_s = 120.0;  // mocap clock
   double skip_s = 5.0;                     // rows before the one closest to this time are not scored
-  double max_hold_s = 0.5;                 // a sensor whose last sample is older than this (a gap, or a sensor
-                                           // that stopped) is absent from that grid sample (counted warning)
+  // A gap in a stream (or a sensor that stopped): on a grid sample whose last sample of a sensor is older
+  // than max_hold_s, that sensor is absent (gaps = drop, the default: the filters skip it) or its last value
+  // is held however old it is (gaps = hold: the reference pipeline's interp1 'previous'). Either way the
+  // recording gets a warning with the count.
+  enum class Gaps { drop, hold } gaps = Gaps::drop;
+  double max_hold_s = 0.5;
   OsReference os_reference = OsReference::code;
 };
 
@@ -69,11 +73,19 @@ std::vector<ManifestEntry> tyrex_selection(const TyrexOptions &o, std::vector<st
 class TyrexCalibrationCache {
  public:
   // The own calibration of a set (acc, gyro, mag folders); throws Error naming the folder that failed.
-  std::shared_ptr<const CalibrationSet> get(const TyrexTrial &trial, double mag_norm_uT, double gravity);
+  // The calibration recordings are read in file order (TimeOrder::file_order: a time that steps back is
+  // kept where it is, as the reference pipeline reads them); `warnings` (if given) gets what the readers
+  // reported, each time the set is asked for.
+  std::shared_ptr<const CalibrationSet> get(const TyrexTrial &trial, double mag_norm_uT, double gravity,
+                                            std::vector<std::string> *warnings = nullptr);
 
  private:
+  struct Entry {
+    std::shared_ptr<const CalibrationSet> set;
+    std::vector<std::string> warnings;
+  };
   std::mutex mutex_;
-  std::map<std::string, std::shared_ptr<const CalibrationSet>> sets_;
+  std::map<std::string, Entry> sets_;
 };
 
 // Builds the Recording of one manifest entry (steps 1-7). Recording::info gets dataset, license, citation,
