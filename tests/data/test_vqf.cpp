@@ -1,12 +1,18 @@
-// VQF on the three BROAD trials against the values of the original VQF C++ (dlaidig/vqf v2.1.1, default
-// VQFParams) in baselines_reference.json.
+// VQF on the BROAD trials against the values of the original VQF C++ (dlaidig/vqf v2.1.1, default
+// VQFParams): the three trials of baselines_reference.json (also yaw/pitch/roll and BasicVQF), and every
+// trial of mat/ against baselines_dev.json.
 #include <yaml-cpp/yaml.h>
 
 #include <attitude/broad.hpp>
 #include <attitude/metrics.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <map>
+#include <set>
+#include <sstream>
+#include <vector>
 
 #include "support.hpp"
 
@@ -41,6 +47,22 @@ Recording without_mag(const Recording &r) {
   Recording c = r;
   for (auto &s : c.samples) s.valid &= ~static_cast<uint32_t>(ATT_S_MAG);
   return c;
+}
+
+const YAML::Node &dev() {
+  static const YAML::Node d = YAML::LoadFile(dataset_file("broad/baselines_dev.json"));
+  return d;
+}
+
+// The trials of trials.json that have a .mat file in mat/, in trials.json's order.
+std::vector<std::string> present_trials() {
+  const YAML::Node list = YAML::LoadFile(dataset_file("broad/mat/trials.json"))["trials"];
+  std::vector<std::string> names;
+  for (const auto &kv : list) {
+    const std::string name = kv.first.as<std::string>();
+    if (std::filesystem::exists(dataset_file("broad/mat/" + name + ".mat"))) names.push_back(name);
+  }
+  return names;
 }
 
 Scores run_vqf(const Recording &r, const std::map<std::string, double> &params = {}) {
@@ -104,4 +126,88 @@ TEST_CASE("vqf with its extensions off reproduces the original BasicVQF's BROAD 
     INFO("6D inclination " << s6.inclination_rmse);
     CHECK(s6.inclination_rmse == Approx(ref(t, "BasicVQF_6D", "inclination_rmse_deg")).margin(tol));
   }
+}
+
+// Every trial in mat/ (as listed in trials.json) against baselines_dev.json, 9D and 6D, total/heading/inclination.
+// The test follows the data: whatever trials are present are run, each must have its reference values, and
+// every trial of baselines_dev.json must have been found. The plugin runs at its defaults (the original's
+// default VQFParams), as above. Tolerance 0.01 deg (the issue's); measured: at most 0.001 deg from the printed
+// (3-decimal) reference on the 13 trials of mat/, the largest on 01's drifting 6D heading.
+TEST_CASE("vqf reproduces the original VQF's values on every BROAD trial of baselines_dev.json",
+          "[broad][vqf][filter][dev]") {
+  const double tol = 0.01;
+  const std::vector<std::string> trials = present_trials();
+  REQUIRE(!trials.empty());
+  const std::set<std::string> found(trials.begin(), trials.end());
+  for (const auto &kv : dev()["trials"]) {
+    const std::string name = kv.first.as<std::string>();
+    INFO("baselines_dev.json trial " << name);
+    CHECK(found.count(name) == 1);
+  }
+
+  struct Variant {
+    const char *key;  // baselines_dev.json algorithm
+    bool mag;
+  };
+  const Variant variants[] = {{"VQF_9D", true}, {"VQF_6D", false}};
+  const struct {
+    const char *key;
+    double Scores::*field;
+  } metrics[] = {{"total_rmse_deg", &Scores::total_rmse},
+                 {"heading_rmse_deg", &Scores::heading_rmse},
+                 {"inclination_rmse_deg", &Scores::inclination_rmse}};
+
+  // One line per trial and variant, narrow enough for Catch's 80 columns: ours/reference per metric, and
+  // the original's offline VQF for comparison (not implemented here).
+  std::ostringstream table;
+  char buf[256];
+  table << "trial  ours/ref (deg): total, heading, inclination | offline VQF ref\n";
+  double worst = 0.0, sum_ours = 0.0, sum_ref = 0.0;
+  std::string worst_at;
+  std::size_t scored = 0;
+  for (const std::string &t : trials) {
+    const YAML::Node ref_t = dev()["trials"][t];
+    INFO(t);
+    CHECK(ref_t.IsDefined());  // every trial present must have its reference values
+    if (!ref_t.IsDefined()) continue;
+    const Recording &r = trial(t);
+    for (const Variant &v : variants) {
+      INFO(v.key);
+      const YAML::Node ref_v = ref_t[v.key];
+      CHECK(ref_v.IsDefined());
+      if (!ref_v.IsDefined()) continue;
+      const Scores s = run_vqf(v.mag ? r : without_mag(r));
+      std::snprintf(buf, sizeof buf, "%-3s%s", t.substr(0, 2).c_str(), v.key + 4);  // "01 9D"
+      table << buf;
+      for (const auto &m : metrics) {
+        const double ours = s.*m.field, want = ref_v[m.key].as<double>();
+        INFO(m.key << ": ours " << ours << " reference " << want);
+        CHECK(ours == Approx(want).margin(tol));
+        if (std::fabs(ours - want) >= worst) {
+          worst = std::fabs(ours - want);
+          worst_at = t.substr(0, 2) + " " + (v.key + 4) + " " + m.key;
+        }
+        std::snprintf(buf, sizeof buf, " %6.3f/%6.3f%c", ours, want, std::fabs(ours - want) > tol ? '*' : ' ');
+        table << buf;
+      }
+      if (v.mag) {
+        sum_ours += s.total_rmse;
+        sum_ref += ref_v["total_rmse_deg"].as<double>();
+        ++scored;
+      }
+      const YAML::Node off = ref_t[std::string("offline") + v.key];
+      if (off.IsDefined()) {
+        std::snprintf(buf, sizeof buf, "| %.2f/%.2f/%.2f", off["total_rmse_deg"].as<double>(),
+                      off["heading_rmse_deg"].as<double>(), off["inclination_rmse_deg"].as<double>());
+        table << buf;
+      }
+      table << "\n";
+    }
+  }
+  if (scored > 0) {
+    std::snprintf(buf, sizeof buf, "%zu trials; 9D mean total %.3f (ref %.3f); largest difference %.4f (", scored,
+                  sum_ours / static_cast<double>(scored), sum_ref / static_cast<double>(scored), worst);
+    table << buf << worst_at << "); * = beyond " << tol;
+  }
+  SUCCEED(table.str());
 }
