@@ -4,6 +4,9 @@ project(attitude VERSION 0.1.0 DESCRIPTION "Attitude estimation framework with a
 
 option(ATTITUDE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ATTITUDE_BUILD_TESTS "Build the test suite" ON)
+# The tests on the real recordings (attitude_data_tests): on by default; the sanitizer build of
+# tools/bootstrap.sh test leaves them to the Release build, where they take a minute instead of ten.
+option(ATTITUDE_DATA_TESTS "Build the tests on the shared recordings (with ATTITUDE_BUILD_TESTS)" ON)
 option(ATTITUDE_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(ATTITUDE_WERROR "Treat warnings as errors in project code" ON)
 # libFuzzer targets of tests/fuzz (clang only; tools/fuzz.sh configures such a build). OFF: the same sources build

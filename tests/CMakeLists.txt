@@ -39,6 +39,7 @@ else()
   catch_discover_tests(attitude_unit_tests TEST_PREFIX "unit: ")
 endif()
 
+if(ATTITUDE_DATA_TESTS)
 file(GLOB _data_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/*.cpp)
 add_executable(attitude_data_tests support/main_data.cpp ${_data_sources})
 target_link_libraries(attitude_data_tests PRIVATE attitude_test_support attitude_warnings yaml-cpp)
@@ -48,6 +49,7 @@ target_link_libraries(attitude_data_tests PRIVATE attitude_test_support attitude
 add_test(NAME "dev-set: unpack" COMMAND ${CMAKE_SOURCE_DIR}/tools/dev-datasets.sh ${ATTITUDE_TEST_DATASETS})
 set_tests_properties("dev-set: unpack" PROPERTIES FIXTURES_SETUP dev_set)
 catch_discover_tests(attitude_data_tests TEST_PREFIX "data: " PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED dev_set)
+endif()
 
 add_subdirectory(abi)
 add_subdirectory(plugins)
@@ -55,7 +57,9 @@ add_subdirectory(slurm)
 add_subdirectory(host)
 add_subdirectory(install)
 add_dependencies(attitude_unit_tests attitude test_plugins_all)
-add_dependencies(attitude_data_tests attitude test_plugins_all)
+if(ATTITUDE_DATA_TESTS)
+  add_dependencies(attitude_data_tests attitude test_plugins_all)
+endif()
 
 if(ATTITUDE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
@@ -64,6 +68,11 @@ endif()
 # `attitude check-plugin` on every plugin the project builds and installs, one test each (CI runs them
 # all; tests/unit/test_check_plugin.cpp also runs the checker on the misbehaving test plugins).
 get_property(_attitude_project_plugins GLOBAL PROPERTY ATTITUDE_PROJECT_PLUGINS)
+# The test programs load the project's plugins from the build tree: building a test program builds them.
+add_dependencies(attitude_unit_tests ${_attitude_project_plugins} c_complementary)
+if(ATTITUDE_DATA_TESTS)
+  add_dependencies(attitude_data_tests ${_attitude_project_plugins} c_complementary)
+endif()
 foreach(p IN LISTS _attitude_project_plugins ITEMS c_complementary)
   add_test(NAME "check-plugin: ${p}" COMMAND attitude check-plugin $<TARGET_FILE:${p}>)
 endforeach()

@@ -2,11 +2,14 @@
 # One-stop set-up for a fresh Debian 12 machine (run as root, or with sudo available):
 #
 #   tools/bootstrap.sh run     install what is missing, build (Release), run configs/broad.yaml
-#   tools/bootstrap.sh test    install what is missing, then the whole test suite under AddressSanitizer +
-#                              UndefinedBehaviorSanitizer (one clang build, <BUILD_DIR>-asan: every test, the
-#                              data tests on the real recordings included), then every fuzz target for
-#                              FUZZ_SECONDS (60) each (tools/fuzz.sh, clang, <BUILD_DIR>-fuzz)
-#   tools/bootstrap.sh quick   the Release build + the same test suite (what a developer runs between changes)
+#   tools/bootstrap.sh test    install what is missing, then the tests on the real recordings in the Release
+#                              build (<BUILD_DIR>), every other test under AddressSanitizer +
+#                              UndefinedBehaviorSanitizer (one clang build, <BUILD_DIR>-asan), then every fuzz
+#                              target for FUZZ_SECONDS (60) each (tools/fuzz.sh, clang, <BUILD_DIR>-fuzz)
+#   tools/bootstrap.sh quick   the Release build + the whole test suite (what a developer runs between changes)
+#
+# Every mode first unpacks the smartphone benchmark's development set (84 recordings) into the attitude
+# cache, once per machine (tools/dev-datasets.sh), when the shared datasets hold it.
 #
 # Environment: BUILD_DIR (default: build), JOBS (default: all cores), FUZZ_SECONDS (default 60),
 # ATTITUDE_DATASETS (the shared recordings; default ../shared/datasets beside the checkout).
@@ -24,7 +27,7 @@ jobs=${JOBS:-$(nproc)}
 
 # To build and run.
 packages=(g++ cmake ninja-build pkg-config ccache libeigen3-dev libyaml-cpp-dev catch2 libmatio-dev zlib1g-dev
-          libbenchmark-dev libcli11-dev)
+          libbenchmark-dev libcli11-dev xz-utils)
 if [ "$mode" != run ]; then
   # clang: the sanitizer test build, the ABI header's strictest compile test and the fuzz targets
   # (libclang-rt-14-dev: the sanitizer runtimes and libFuzzer).
@@ -47,13 +50,31 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+# The development set, once per machine (checksum, then xz; nothing to do when it is there or absent).
+echo "== [${SECONDS} s] the development set of the smartphone benchmark"
+if dev=$("$root/tools/dev-datasets.sh"); then
+  echo "${dev:-not in the shared datasets: the configs and tests use the six unpacked recordings}"
+else
+  echo "the development set could not be unpacked (see above): the configs and tests use the six unpacked recordings" >&2
+fi
+
 if [ "$mode" = test ]; then
+  # The tests that crunch the real recordings run in the Release build (a minute; ten or more under the
+  # sanitizers).
+  echo "== [${SECONDS} s] configuring and building the data tests in $build (Release)"
+  cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$build" -j "$jobs" --target attitude_data_tests
+  echo "== [${SECONDS} s] running the data tests (Release)"
+  data=0
+  (cd "$build" && ctest --output-on-failure -j "$jobs" -R '^(data|dev-set):') || data=$?
+  echo "== [${SECONDS} s] data tests done (status $data)"
   # The sanitizer build is the test build: Release-only behaviour is covered by `quick` and by `run`, the gcc
   # warnings by both. clang: it compiles the Eigen-heavy filters under both sanitizers in about half of gcc's
   # time, and it is the fuzz targets' compiler anyway.
   echo "== [${SECONDS} s] configuring and building in $build-asan (clang, AddressSanitizer + UndefinedBehaviorSanitizer)"
   # -O1 -g1: the sanitizers' usual optimisation level, line tables for their reports, a faster build.
   CC=clang CXX=clang++ cmake -S "$root" -B "$build-asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DATTITUDE_SANITIZE=ON \
+    -DATTITUDE_DATA_TESTS=OFF \
     "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" >/dev/null
   cmake --build "$build-asan" -j "$jobs"
   # The fuzz targets' clang build runs at the lowest priority beside the test suite: it takes only the CPU
@@ -75,6 +96,7 @@ if [ "$mode" = test ]; then
     echo "== [${SECONDS} s] the fuzz build failed" >&2
     exit 1
   fi
+  ((data == 0)) || exit "$data"
   ((suite == 0)) || exit "$suite"
   echo "== [${SECONDS} s] fuzzing every target for ${FUZZ_SECONDS:-60} s"
   FUZZ_BUILD_DIR="$build-fuzz" FUZZ_JOBS="$jobs" exec "$root/tools/fuzz.sh" "${FUZZ_SECONDS:-60}"

@@ -1,6 +1,6 @@
 // Accelerometer calibration: Frosio, Pedersini & Borghese, "Autocalibration of MEMS accelerometers", IEEE
 // Trans. Instrum. Meas. 58(6), 2009, on the static segments of a calibration recording, as the smartphone
-// benchmark runs it (benchmark-protocol.md section 3.5).
+// benchmark runs it (docs/benchmark-protocol.md section 3.5).
 //
 // Model (Frosio's 9-parameter model, M symmetric): a = M (v - b). At rest |a| = g whatever the orientation,
 // so from the means v_k of K >= 9 static orientations the parameters minimise Frosio's quadratic cost

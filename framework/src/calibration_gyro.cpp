@@ -1,4 +1,4 @@
-// Gyroscope calibration: static bias, as the smartphone benchmark computes it (benchmark-protocol.md
+// Gyroscope calibration: static bias, as the smartphone benchmark computes it (docs/benchmark-protocol.md
 // section 3.5). Model w = w_raw - b (M = I).
 //
 // Static detection: sample i is static when MA_i(|w|) < 0.15 rad/s, MA the centred moving average of |w|

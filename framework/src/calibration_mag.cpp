@@ -1,5 +1,5 @@
 // Magnetometer calibration: algebraic least-squares ellipsoid fit (hard iron = centre, soft iron = the
-// ellipsoid's shape), as in the smartphone benchmark (benchmark-protocol.md section 3.5).
+// ellipsoid's shape), as in the smartphone benchmark (docs/benchmark-protocol.md section 3.5).
 //
 // Quadric. The field samples x of a magnetometer with hard iron b and soft iron lie on an ellipsoid
 //   (x - b)^T Q (x - b) = 1,  Q symmetric positive definite.                                        (1)

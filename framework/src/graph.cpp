@@ -276,7 +276,7 @@ void parse_detectors(Ctx &c, const YAML::Node &n, const std::string &field, std:
     if (q.kind == QsfDetector::kRenaudinMag) keys.push_back("outlier");
     if (!window) keys.push_back("reference");
     check_keys(c, d, f, keys);
-    // Defaults: the benchmark's (benchmark-protocol.md section 5-6).
+    // Defaults: the benchmark's (docs/benchmark-protocol.md section 5-6).
     q.threshold = q.kind == QsfDetector::kRenaudinAcc ? 3.92 : q.kind == QsfDetector::kRenaudinMag ? 6.0
                   : q.kind == QsfDetector::kMagNorm ? 15.0 : 0.5;
     if (d["threshold"]) get_double(c, d["threshold"], f + ".threshold", q.threshold, 0.0, 1e6);

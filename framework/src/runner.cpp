@@ -20,6 +20,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -212,6 +214,46 @@ void parallel_for(std::size_t n, unsigned threads, Fn &&fn) {
   for (auto &t : pool) t.join();
 }
 
+// The recordings of a run, each read when first asked for and released once the jobs expected to use it
+// have all released it. Thread-safe: a thread asking for a recording another one is reading waits for it.
+class RecordingPool {
+ public:
+  using Loader = std::function<std::shared_ptr<const Recording>(std::size_t)>;
+  RecordingPool(std::size_t n, Loader load) : slots_(n), load_(std::move(load)) {}
+
+  // One more job will acquire and release item i (call before any job runs).
+  void expect(std::size_t i) { ++slots_[i].expected; }
+  bool expected(std::size_t i) const { return slots_[i].expected > 0; }
+
+  // The recording (read on the first call; null if it could not be read).
+  std::shared_ptr<const Recording> acquire(std::size_t i) {
+    Slot &s = slots_[i];
+    std::lock_guard<std::mutex> lock(s.mutex);
+    if (!s.read) {
+      s.read = true;
+      s.recording = load_(i);
+    }
+    return s.recording;
+  }
+
+  // A job expected on item i is finished (or will not run): the last one drops the pool's reference.
+  void release(std::size_t i) {
+    Slot &s = slots_[i];
+    std::lock_guard<std::mutex> lock(s.mutex);
+    if (s.expected > 0 && --s.expected == 0) s.recording.reset();
+  }
+
+ private:
+  struct Slot {
+    std::mutex mutex;
+    bool read = false;
+    std::size_t expected = 0;
+    std::shared_ptr<const Recording> recording;
+  };
+  std::vector<Slot> slots_;
+  Loader load_;
+};
+
 void apply_detectors(Recording &r, const std::vector<QsfDetector> &detectors) {
   if (detectors.empty() || r.samples.empty()) return;
   double mag_norm = r.has_reference ? r.mag_ref.norm() : 0.0, g = r.has_reference ? r.gravity : 0.0;
@@ -351,45 +393,61 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
         if (index % sum.shards == sum.shard) jobs.push_back({index, fi, ps, ri, &sets[fi][ps], label(g.filters[fi], sets[fi][ps])});
   sum.jobs_total = index;
 
-  // 3. Read the recordings this shard needs (in parallel; a failing one fails its jobs, reported once).
+  // 3. Which recordings this shard reads: those its jobs (not resumed) need, and with a recording-stats sink,
+  //    on shard 0, every one (for its statistics). They are read when their first job starts and released
+  //    after their last one, so that memory follows the jobs in flight, not the number of recordings.
   std::vector<uint8_t> needed(items.size(), 0);
   for (const Job &j : jobs) needed[j.item] = 1;
   const bool stats_sink = std::any_of(g.sinks.begin(), g.sinks.end(), [](const SinkSpec &s) { return s.type == "recording-stats"; });
   if (stats_sink && sum.shard == 0) std::fill(needed.begin(), needed.end(), 1);  // shard 0 summarises every recording
-  std::vector<Recording> recs(items.size());
   sum.recordings.resize(items.size());
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    sum.recordings[i].name = items[i].name();
+    sum.recordings[i].input = items[i].spec->name;
+  }
+  const SinkSpec *series_sink = nullptr;
+  for (const auto &s : g.sinks)
+    if (s.type == "series") series_sink = &s;
   TyrexCalibrationCache calibrations;
-  parallel_for(items.size(), threads, [&](std::size_t i) {
+  std::mutex shared_mutex;  // sum.files and sum.problems, written by the loaders and the jobs
+  RecordingPool pool(items.size(), [&](std::size_t i) {
     RecordingSummary &rs = sum.recordings[i];
-    rs.name = items[i].name();
-    rs.input = items[i].spec->name;
-    if (!needed[i]) return;
+    auto rec = std::make_shared<Recording>();
     try {
       const InputItem &it = items[i];
-      recs[i] = it.spec->type == "tyrex" ? build_tyrex_recording(it.spec->tyrex, it.entry, calibrations)
-                                         : read_input(it.spec->type, it.path);
-      apply_detectors(recs[i], it.spec->detectors);
-      rs.name = recs[i].name;
-      rs.info = recs[i].info;
-      for (const auto &w : recs[i].warnings) rs.info["warnings"] += (rs.info["warnings"].empty() ? "" : "; ") + w;
-      rs.stats = recording_stats(recs[i]);
+      *rec = it.spec->type == "tyrex" ? build_tyrex_recording(it.spec->tyrex, it.entry, calibrations)
+                                      : read_input(it.spec->type, it.path);
+      apply_detectors(*rec, it.spec->detectors);
+      rs.name = rec->name;
+      rs.info = rec->info;
+      for (const auto &w : rec->warnings) rs.info["warnings"] += (rs.info["warnings"].empty() ? "" : "; ") + w;
+      rs.stats = recording_stats(*rec);
+      rs.samples = rec->size();
     } catch (const std::exception &e) {
       rs.ok = false;
       rs.error = e.what();
+      return std::shared_ptr<const Recording>();
     }
+    // The recording's own series, once per recording (one shard writes each).
+    if (series_sink && selected(*series_sink, rec->name) && !(sum.shards > 1 && i % sum.shards != sum.shard)) {
+      const std::string path = (fs::path(out_dir) / series_sink->dir / safe_name(rec->name) / "recording.csv").string();
+      try {
+        write_file_atomic(path, recording_series_csv(*rec, series_sink->every));
+        std::lock_guard<std::mutex> lock(shared_mutex);
+        sum.files.push_back(path);
+      } catch (const std::exception &e) {
+        std::lock_guard<std::mutex> lock(shared_mutex);
+        sum.problems.push_back(e.what());
+      }
+    }
+    return std::shared_ptr<const Recording>(std::move(rec));
   });
-  for (const auto &rs : sum.recordings) {
-    if (!rs.ok) sum.problems.push_back("recording skipped: " + rs.error);
-    if (auto it = rs.info.find("warnings"); it != rs.info.end() && !opt.quiet)
-      std::fprintf(stderr, "warning: %s: %s\n", rs.name.c_str(), it->second.c_str());
-  }
 
   // 4. Run.
-  const SinkSpec *estimates_sink = nullptr, *series_sink = nullptr;
+  const SinkSpec *estimates_sink = nullptr;
   bool offset_removal = false;
   for (const auto &s : g.sinks) {
     if (s.type == "estimates") estimates_sink = &s;
-    if (s.type == "series") series_sink = &s;
     if (s.type == "metrics" && s.remove_offset) offset_removal = true;
   }
   // One job, in this process: its result and the files it wrote.
@@ -403,8 +461,9 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
     res.recording_index = job.item;
     res.recording = sum.recordings[job.item].name;
     try {
-      if (!sum.recordings[job.item].ok) throw Error("the recording could not be read");
-      const Recording &r = recs[job.item];
+      const std::shared_ptr<const Recording> held = pool.acquire(job.item);
+      if (!held) throw Error("the recording could not be read");
+      const Recording &r = *held;
       res.samples = r.size();
       FilterInstance inst(f.entry, f.frame, r.rate_hz);
       for (const auto &[desc, values] : job.params->values) inst.set_param(desc->key, values);
@@ -487,29 +546,61 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   auto interrupted = [&] { return opt.interrupt && opt.interrupt->load(); };
   std::vector<uint8_t> ran(jobs.size(), 0);
   Progress progress(jobs.size() - resumed, !opt.quiet);
+  // Jobs run recording by recording (the order of `order`), each recording held from its first job to its last.
+  std::vector<std::size_t> order(jobs.size());
+  for (std::size_t k = 0; k < jobs.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return jobs[a].item < jobs[b].item; });
+  for (std::size_t k = 0; k < jobs.size(); ++k)
+    if (!done[k]) pool.expect(jobs[k].item);
+  // Recordings no job reads (the statistics of every recording on shard 0): read, summarised, released.
+  {
+    std::vector<std::size_t> only_stats;
+    for (std::size_t i = 0; i < items.size(); ++i)
+      if (needed[i] && !pool.expected(i)) only_stats.push_back(i);
+    parallel_for(only_stats.size(), threads, [&](std::size_t n) { pool.expect(only_stats[n]), pool.acquire(only_stats[n]), pool.release(only_stats[n]); });
+  }
   if (!opt.isolate) {
-    std::mutex files_mutex;
-    parallel_for(jobs.size(), threads, [&](std::size_t k) {
-      if (done[k] || interrupted()) return;
+    parallel_for(order.size(), threads, [&](std::size_t n) {
+      const std::size_t k = order[n];
+      if (done[k]) return;
+      if (interrupted()) {
+        pool.release(jobs[k].item);
+        return;
+      }
       std::vector<std::string> files;
       execute(jobs[k], sum.jobs[k], files);
+      pool.release(jobs[k].item);
       ran[k] = 1;
-      std::lock_guard<std::mutex> lock(files_mutex);
+      std::lock_guard<std::mutex> lock(shared_mutex);
       sum.files.insert(sum.files.end(), files.begin(), files.end());
       progress.step();
     });
   } else {
     // Each job in a child process (forked from this single thread: no other thread runs here), so that a
     // plugin that crashes, aborts or hangs costs only its own job.
-    IsolatedPool pool(threads ? threads : std::max(1u, std::thread::hardware_concurrency()), opt.job_timeout_s);
-    pool.run(jobs.size(), [&](std::size_t k) { return !done[k] && !interrupted(); },
-             [&](std::size_t k, std::string &payload) {
+    // The parent reads each recording before the first child that needs it is forked (the children inherit it)
+    // and releases it once the last such child has ended.
+    IsolatedPool children(threads ? threads : std::max(1u, std::thread::hardware_concurrency()), opt.job_timeout_s);
+    children.run(order.size(),
+             [&](std::size_t n) {
+               const std::size_t k = order[n];
+               if (done[k]) return false;
+               if (interrupted()) {
+                 pool.release(jobs[k].item);
+                 return false;
+               }
+               pool.acquire(jobs[k].item);  // read now, in the parent
+               return true;
+             },
+             [&](std::size_t n, std::string &payload) {
                JobResult r;
                std::vector<std::string> files;
-               execute(jobs[k], r, files);
+               execute(jobs[order[n]], r, files);
                payload = job_to_json(r, files);
              },
-             [&](std::size_t k, const IsolatedPool::Outcome &o) {
+             [&](std::size_t n, const IsolatedPool::Outcome &o) {
+               const std::size_t k = order[n];
+               pool.release(jobs[k].item);
                JobResult &res = sum.jobs[k];
                ran[k] = 1;
                if (o.completed) {
@@ -529,7 +620,7 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
                  res.param_set = jobs[k].param_set;
                  res.recording_index = jobs[k].item;
                  res.recording = sum.recordings[jobs[k].item].name;
-                 res.samples = sum.recordings[jobs[k].item].ok ? recs[jobs[k].item].size() : 0;
+                 res.samples = sum.recordings[jobs[k].item].ok ? sum.recordings[jobs[k].item].samples : 0;
                  res.ok = false;
                  res.error = std::string(g.filters[jobs[k].filter_index].entry.desc->id) + ": " + o.failure;
                }
@@ -552,19 +643,11 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
       res.error = "not run: the run was interrupted";
     }
   sum.interrupted = not_run > 0;
-  // The recordings' own series, once per recording.
-  if (series_sink)
-    for (std::size_t i = 0; i < items.size(); ++i) {
-      if (!needed[i] || !sum.recordings[i].ok || !selected(*series_sink, recs[i].name)) continue;
-      if (sum.shards > 1 && i % sum.shards != sum.shard) continue;  // one shard writes each
-      const std::string path = (fs::path(out_dir) / series_sink->dir / safe_name(recs[i].name) / "recording.csv").string();
-      try {
-        write_file_atomic(path, recording_series_csv(recs[i], series_sink->every));
-        sum.files.push_back(path);
-      } catch (const std::exception &e) {
-        sum.problems.push_back(e.what());
-      }
-    }
+  for (const auto &rs : sum.recordings) {
+    if (!rs.ok) sum.problems.push_back("recording skipped: " + rs.error);
+    if (auto it = rs.info.find("warnings"); it != rs.info.end() && !opt.quiet)
+      std::fprintf(stderr, "warning: %s: %s\n", rs.name.c_str(), it->second.c_str());
+  }
   for (const auto &j : sum.jobs)
     if (!j.ok && sum.recordings[j.recording_index].ok && j.error.rfind("not run:", 0) != 0)
       sum.problems.push_back("job failed: filter '" + j.filter_label + "' on '" + j.recording + "': " + j.error);

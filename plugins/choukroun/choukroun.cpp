@@ -46,7 +46,7 @@
 // References (ENU): r_a = [0, 0, 1]; r_m = the unit field given at initialize() (ATT_I_MAG_REF) or, by
 // default, [0, cos δ, −sin δ] with the dip δ between the first accelerometer and magnetometer samples.
 //
-// The authors' benchmark (benchmark-protocol.md §4 "Choukroun") is the default: σ_a = σ_m = 0.3 (normalised
+// The authors' benchmark (docs/benchmark-protocol.md §4 "Choukroun") is the default: σ_a = σ_m = 0.3 (normalised
 // units), σ_g = 0.5 rad/s with the discrete process noise, λ = 1e-6, P₀ = 0.01 I₄. The seed paper's form
 // is `process_noise: continuous` (with gyro_noise_density); both use the stacked pseudo-measurement.
 //

@@ -34,7 +34,7 @@
 // threshold is 0.03 m/s² here (`acc_norm_threshold`; 0.294 m/s² reproduces the reading "0.03 g"). β is a rate
 // (1/s) because it multiplies a quaternion increment inside q̇.
 //
-// The benchmark's variant (benchmark-protocol.md §4, "QFourati"): beta_mode = constant, beta = 0.3,
+// The benchmark's variant (docs/benchmark-protocol.md §4, "QFourati"): beta_mode = constant, beta = 0.3,
 // k_acc = 2, k_mag = 1; "FouratiExtacc" adds acc_gate_threshold = 0.5 (k_acc := 0 when |‖a‖ - g| > 0.5).
 //
 // References: gravity a_ref = [0, 0, 1] (ENU, +g up at rest), g = init.gravity or the norm of the first

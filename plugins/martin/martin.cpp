@@ -27,7 +27,7 @@
 // does. s_R vanishes when the scale is right and the direction too, and has the sign that moves â_s, ĉ_s
 // towards the measured magnitudes.
 //
-// The authors' benchmark (benchmark-protocol.md §4, "Martin", a port of sensbiotk's code): reference_scale
+// The authors' benchmark (docs/benchmark-protocol.md §4, "Martin", a port of sensbiotk's code): reference_scale
 // = unit (A = sign(a_ref) = [0,0,1], B = sign(m_ref) = [0,1,-1], so C = [-1,0,0], D = [0,1,0], and â_s, ĉ_s
 // start at 1 and must grow to g and g B_h), scale_error = benchmark (s_A = ‖E_A‖ - E_A,z, s_C = ‖E_C‖ - E_C,y,
 // s_D = ‖E_D‖ - E_D,x: the components C and D have in NED, kept in ENU by that code), la = 0.7, lc = 0.1,

@@ -1,6 +1,6 @@
 // Multiplicative (error-state) extended Kalman filter with the gyro bias in the state, in the style of
 // Android's open-source sensor fusion (AOSP frameworks/native/services/sensorservice/Fusion.cpp, Apache-2.0,
-// studied for its behaviour only: see design/peers.md §2.6).
+// studied for its behaviour only: see docs/peers.md §2.6).
 //
 // Sources:
 //   [M03] F. L. Markley, "Attitude error representations for Kalman filtering", J. Guidance, Control, and

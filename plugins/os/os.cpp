@@ -1,6 +1,6 @@
 // "OS": the attitude the device itself reported (Android TYPE_ROTATION_VECTOR, iOS CoreMotion, ...) replayed
 // as a filter's output, so that the phone's own estimate is scored like any filter (the seed paper's "OS"
-// baseline; benchmark-protocol.md §3.3 and §4 "OS": a black box).
+// baseline; docs/benchmark-protocol.md §3.3 and §4 "OS": a black box).
 //
 // Per sample: if it carries a usable device attitude (ATT_S_DEVICE_ATTITUDE, finite, non-zero norm), the
 // output is

@@ -13,7 +13,7 @@
 //   h2(q) v = R(q) v = q (x) v (x) q*                       (rotation of a vector, 3x3),
 //   h1(q, v) = d(q (x) v (x) q*)/dq                         (3x4, "long form": q not assumed unit),
 //   h3(q, v) = d(q* (x) v (x) q)/dq = 2 [t, (u.v) I + [t]x], t = q0 v - u x v,  q = (q0, u)   (3x4).
-// (h3 agrees with the form noted from the authors' benchmark code, design/benchmark-protocol.md section 4.)
+// (h3 agrees with the form noted from the authors' benchmark code, docs/benchmark-protocol.md section 4.)
 //
 // Conventions: Hamilton, scalar first, q = q_world_from_body, world ENU internally (NED in and out on request),
 // so the paper's S v = q^-1 (x) E v (x) q is the same q. Vectors a (m/s^2), m (uT), omega (rad/s) are body.
@@ -58,8 +58,8 @@
 // In AGU and MARU, q^_w is used normalised and N = (I - q q^T)/|q^_w| is that normalisation's Jacobian, so the
 // rotation, not the norm, of the bias-corrected gyro quaternion is what the field gradient constrains.
 //
-// QSF detection (the paper does not describe its detector; this is the authors' benchmark's, design/
-// benchmark-protocol.md section 5): windows of the last `qsf_window` = 10 norms; QSF_acc when the window is
+// QSF detection (the paper does not describe its detector; this is the authors' benchmark's,
+// docs/benchmark-protocol.md section 5): windows of the last `qsf_window` = 10 norms; QSF_acc when the window is
 // full and var(|a|) < 3.92 (m/s^2)^2; QSF_mag when var(|m|) < 6 uT^2 and | |m_k| - mean | <= 8 uT (no "window
 // full" requirement, so the first samples count as quasi-static). The seed paper writes the thresholds as
 // 3.92 m/s^2 and 6 uT; the benchmark applies them to the variances (sample variance, N - 1). The windows are

@@ -101,7 +101,7 @@ TEST_CASE("tyrex manifest: the 126 recordings of the full benchmark", "[tyrex-re
   CHECK(sw[0].start == 36.8);
   CHECK(sw[0].end == 37.2);
   CHECK(find_manifest_entry(m, "Thibaud_Nexus5_NoDist_Texting").bad_intervals.empty());
-  // The folder spelled differently from its .mat (README, benchmark-protocol.md 3.3).
+  // The folder spelled differently from its .mat (README, docs/benchmark-protocol.md 3.3).
   const ManifestEntry &jakob = find_manifest_entry(m, "Jakob_iPhone4S_NoDist_BackPocket");
   CHECK(jakob.folder == "ios/Jakob_iPhone4S_NoDist_Backpocket");
   CHECK(jakob.gt_file == "qualisys/Jakob_iPhone4S_NoDist_BackPocket.mat");
@@ -218,7 +218,7 @@ TEST_CASE("tyrex: accelerometers at rest read +g on the up axis (iOS converted f
 }
 
 // Frame counts, rate and NaN frames of the six ground-truth files. NaN counts are what the files hold
-// (benchmark-protocol.md 3.3: between 0 and 993 per recording, of 7200); the body is the same handler for
+// (docs/benchmark-protocol.md 3.3: between 0 and 993 per recording, of 7200); the body is the same handler for
 // every phone.
 TEST_CASE("tyrex: Qualisys ground truth: 7200 frames at 60 Hz, NaN frames, hand-listed intervals", "[tyrex-reader]") {
   const std::map<std::string, std::size_t> nan_frames = {

@@ -1,5 +1,5 @@
 // The World Magnetic Model against the official test values published with WMM2015, WMM2020 and WMM2025
-// (../shared/datasets/wmm), and the smartphone benchmark's reference vectors (benchmark-protocol.md 3.2).
+// (../shared/datasets/wmm), and the smartphone benchmark's reference vectors (docs/benchmark-protocol.md 3.2).
 #include "support.hpp"
 
 #include <attitude/earth_reference.hpp>
@@ -111,7 +111,7 @@ TEST_CASE("WMM reproduces every official test value of WMM2015, WMM2020 and WMM2
   }
 }
 
-// The benchmark's reference (benchmark-protocol.md 3.2 and the wmm README), published to 0.01 nT and
+// The benchmark's reference (docs/benchmark-protocol.md 3.2 and the wmm README), published to 0.01 nT and
 // 0.001 deg: X = 22774.81, Y = 586.47, Z = 41173.01, F = 47055.85 nT, I = 61.043, D = +1.475 deg, with
 // WMM2015 at Grenoble 45.187778 N, 5.726945 E, 200 m on 2016-05-31 (as t = 2016 + 151/365).
 TEST_CASE("WMM2015 gives the benchmark's Grenoble field", "[wmm]") {
@@ -148,7 +148,7 @@ TEST_CASE("WMM: the official folder's model is picked by date, a date outside ev
                     Contains("WMM2015.COF:1: date 2021 outside the validity of WMM-2015 (2015 to 2020)"));
 }
 
-// benchmark-protocol.md 3.2: MagRef (magnetic frame) = [0, 22.78236, -41.17301] uT, |m| = 47.0559 uT; the true
+// docs/benchmark-protocol.md 3.2: MagRef (magnetic frame) = [0, 22.78236, -41.17301] uT, |m| = 47.0559 uT; the true
 // ENU field [0.58647, 22.77481, -41.17301] uT; declination +1.475 deg (delta_ENU = -1.4751 deg); AccRef =
 // [0, 0, 9.805753] m/s^2.
 TEST_CASE("the benchmark's reference vectors: m_ref = (0, 22.78236, -41.17301) uT, D = 1.4751 deg, g = 9.805753",

@@ -298,7 +298,7 @@ M34 jacobian_fd(const V4 &q, const Vec3 &v, bool long_form, bool transpose) {
   return J;
 }
 
-// An independent statement of the EKF (plugin header; benchmark-protocol.md §4 "Ekf") with Eigen's
+// An independent statement of the EKF (plugin header; docs/benchmark-protocol.md §4 "Ekf") with Eigen's
 // quaternion product and finite-difference Jacobians, in the plugin's documented choices: normalised
 // first-order step (or the exponential), Q = (dt/2)² σ_g² (I − q qᵀ) at the previous estimate, Joseph update.
 struct Oracle {

@@ -357,7 +357,7 @@ TEST_CASE("renaudin ignores a magnet near the static device", "[renaudin][filter
 
 namespace {
 
-// An independent statement of the benchmark's Renaudin QSF detectors (design/benchmark-protocol.md section 5):
+// An independent statement of the benchmark's Renaudin QSF detectors (docs/benchmark-protocol.md section 5):
 // windows of the last 10 norms (including the current one); QSF_acc when the window is full and
 // var(|a|) < 3.92; QSF_mag when var(|m|) < 6 and | |m_k| - mean | <= 8 (sample variances).
 struct Detector {

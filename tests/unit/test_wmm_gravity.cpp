@@ -197,7 +197,7 @@ TEST_CASE("decimal years as MATLAB's decyear", "[wmm]") {
 // The benchmark's formula, g = 9.780327 (1 + 0.0053024 sin^2 phi - 0.0000058 sin^2 2phi) - 3.086e-6 h:
 //   equator: 9.780327; pole (sin 2phi = 0): 9.780327 x 1.0053024 = 9.8321862059...;
 //   45 deg (sin^2 = 1/2, sin^2 2phi = 1): 9.780327 x 1.0026454 = 9.806199877...;
-//   every metre of height: -3.086e-6 m/s^2; Grenoble (45.187778 deg, 200 m): 9.805753 (benchmark-protocol.md 3.2).
+//   every metre of height: -3.086e-6 m/s^2; Grenoble (45.187778 deg, 200 m): 9.805753 (docs/benchmark-protocol.md 3.2).
 TEST_CASE("normal gravity: the benchmark's formula against hand values and the stated 9.805753", "[gravity]") {
   CHECK(normal_gravity_benchmark(0.0, 0.0) == Approx(9.780327).margin(1e-12));
   CHECK(normal_gravity_benchmark(90.0, 0.0) == Approx(9.780327 * 1.0053024).margin(1e-12));

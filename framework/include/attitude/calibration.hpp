@@ -6,7 +6,7 @@
 //   - accelerometer: Frosio et al. 2009 autocalibration (9 parameters, M symmetric) on the means of the
 //     static segments, M scaled so that a static reading has the norm of gravity;
 //   - gyroscope: static bias (M = I, b = mean of the static samples).
-// The rules follow the smartphone benchmark of Michel et al. (benchmark-protocol.md section 3.5): the same
+// The rules follow the smartphone benchmark of Michel et al. (docs/benchmark-protocol.md section 3.5): the same
 // static-segment detectors, windows and thresholds, with the benchmark's values as defaults.
 //
 // Inputs are Vec3Stream (t in s, strictly increasing; values in the sensor's unit). Every function checks

@@ -1,5 +1,5 @@
 // The reference vectors of a place and date, as the smartphone benchmark gives them to the filters
-// (benchmark-protocol.md sections 3.1-3.2), and the declination rotation between its two earth frames.
+// (docs/benchmark-protocol.md sections 3.1-3.2), and the declination rotation between its two earth frames.
 //
 // Frames. Both are ENU (x East, y North, z Up); they differ by the declination D (east positive):
 // - true-north ENU: the room/mocap frame and the frame results are scored in;
@@ -52,7 +52,7 @@ Quat to_magnetic_north(const Quat &q_true, double declination_rad);
 att_init_info init_info_magnetic_frame(const EarthReference &ref);
 
 // The benchmark's place and date: Inria Grenoble, 45.187778 N, 5.726945 E, 200 m above the ellipsoid,
-// 2016-05-31 (benchmark-protocol.md 3.2). The reference values published with it (X = 22774.81,
+// 2016-05-31 (docs/benchmark-protocol.md 3.2). The reference values published with it (X = 22774.81,
 // Y = 586.47, Z = 41173.01 nT; m_ref = [0, 22.78236, -41.17301] uT) are reproduced by WMM2015 at
 // t = 2016 + 151/365 = 2016.41370 (days since 1 January over a 365-day year); a calendar decimal year
 // (decimal_year(2016, 5, 31) = 2016 + 151/366, as MATLAB's decyear) gives a field 0.05 nT away and a

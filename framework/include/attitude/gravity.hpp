@@ -1,7 +1,7 @@
 // Normal gravity (the magnitude of the reference specific force a_ref = [0, 0, g] in ENU) at a geodetic
 // latitude and height. Two formulas:
 //
-// - normal_gravity_benchmark: the formula of the smartphone benchmark (benchmark-protocol.md section 3.2),
+// - normal_gravity_benchmark: the formula of the smartphone benchmark (docs/benchmark-protocol.md section 3.2),
 //   the GRS80 closed-form series for gravity on the ellipsoid with the linear free-air term (the form the
 //   NPL gravity calculator publishes):
 //     g = 9.780327 (1 + 0.0053024 sin^2(phi) - 0.0000058 sin^2(2 phi)) - 3.086e-6 h      [m/s^2, h in m]

@@ -1,5 +1,5 @@
 // Reader for Qualisys Track Manager "Level 5 MAT-file" exports (libmatio), as the smartphone benchmark's
-// ground truth (../shared/datasets/tyrex/README.md, benchmark-protocol.md section 3.3).
+// ground truth (docs/benchmark-protocol.md section 3.3).
 //
 // The file holds one struct (named after the recording) with fields File, Timestamp, StartFrame, Frames,
 // FrameRate, Trajectories, RigidBodies. RigidBodies.Rotations is B x 9 x N (rank 3; B bodies) or 9 x N:

@@ -26,6 +26,7 @@ struct RecordingSummary {
   RecordingStats stats;
   bool ok = true;
   std::string error;
+  std::size_t samples = 0;  // of the recording as read (not part of run.json)
 };
 
 // One (filter, parameter set, recording) job and its outcome.

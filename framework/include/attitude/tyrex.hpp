@@ -1,7 +1,7 @@
 // Readers for the smartphone benchmark with motion-capture ground truth of T. Michel, H. Fourati,
 // P. Geneves, N. Layaida (Inria; tyrex-team/benchmarks-attitude-smartphones, CeCILL v2.1): the Android and
 // iOS recording folders, the Qualisys ground truth (attitude/qualisys.hpp) and the manifest of the 126
-// recordings. Formats: ../shared/datasets/tyrex/README.md and benchmark-protocol.md section 3.3.
+// recordings. Formats: docs/benchmark-protocol.md section 3.3.
 //
 // Every stream keeps its own clock: t in seconds since the start of the recording as the phone counted it
 // (iOS: the file's time since boot minus description.txt's BootTime). The phone -> mocap offset tau of

@@ -1,4 +1,4 @@
-// The smartphone benchmark pipeline (Michel et al.; ../shared/datasets/tyrex/README.md): from a recording
+// The smartphone benchmark pipeline (Michel et al.; docs/benchmark-protocol.md): from a recording
 // folder, its ground truth and its calibration recordings to a Recording that filters run on and metrics
 // score, following the authors' protocol.
 //

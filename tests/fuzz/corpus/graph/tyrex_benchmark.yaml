@@ -6,7 +6,7 @@
 #
 #   attitude run configs/tyrex/benchmark.yaml
 #
-# The filters use the authors' parameters (../shared/design/benchmark-protocol.md section 4). Point
+# The filters use the authors' parameters (docs/benchmark-protocol.md section 4). Point
 # TYREX_ROOT at the full public dataset (tyrex-team/benchmarks-attitude-smartphones/datasets, 126
 # recordings) to run all of it. Variants: benchmark-{40,10,2}hz.yaml, benchmark-raw.yaml, benchmark-os.yaml.
 experiment: tyrex-benchmark
