@@ -26,6 +26,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace {
 
 using namespace attitude;
@@ -166,7 +168,7 @@ int cmd_merge(const std::vector<std::string> &dirs, const std::string &output_di
   const std::string out = output_dir_of(g, opt);
   write_file_atomic(out + "/run.json", run_to_json(merged));
   merged.files.push_back(out + "/run.json");
-  write_tables(g, merged, out, stdout);
+  write_tables(g, merged, out, [](const std::string &text) { std::printf("%s\n", text.c_str()); });
   write_reports(g, merged, out, dirs);  // the series files stay in the shards' folders
   for (const auto &f : merged.files) std::fprintf(stderr, "wrote %s\n", f.c_str());
   for (const auto &p : merged.problems) std::fprintf(stderr, "error: %s\n", p.c_str());
@@ -185,7 +187,30 @@ int cmd_report(const std::string &dir, const std::string &out_file) {
   return kOk;
 }
 
-int cmd_run(const std::string &graph_path, const std::vector<std::string> &paths, const RunOptions &opt) {
+// What the run tells, as this program prints it: tables on stdout; notes, warnings and (on a terminal) the
+// progress line on stderr, unless --quiet.
+RunLog print_log(bool quiet) {
+  const bool terminal = ::isatty(2) != 0;
+  return [quiet, terminal](RunMessage kind, const std::string &text) {
+    switch (kind) {
+      case RunMessage::table: std::printf("%s\n", text.c_str()); break;
+      case RunMessage::note: if (!quiet) std::fprintf(stderr, "note: %s\n", text.c_str()); break;
+      case RunMessage::warning: if (!quiet) std::fprintf(stderr, "warning: %s\n", text.c_str()); break;
+      case RunMessage::progress: {
+        if (quiet || !terminal) break;
+        std::fprintf(stderr, "\r%s   ", text.c_str());
+        // The last job's message ends the line ("N/N jobs").
+        const std::size_t slash = text.find('/'), space = text.find(' ');
+        if (slash != std::string::npos && space != std::string::npos &&
+            text.compare(0, slash, text, slash + 1, space - slash - 1) == 0)
+          std::fprintf(stderr, "\n");
+        break;
+      }
+    }
+  };
+}
+
+int cmd_run(const std::string &graph_path, const std::vector<std::string> &paths, const RunOptions &opt, bool quiet) {
   Graph g;
   try {
     g = parse_graph(graph_path);
@@ -207,11 +232,12 @@ int cmd_run(const std::string &graph_path, const std::vector<std::string> &paths
     return kBadUsage;
   }
   RunOptions o = opt;
+  o.log = print_log(quiet);
   o.interrupt = &g_interrupt;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   const RunSummary sum = run_graph(g, o);
-  if (!opt.quiet)
+  if (!quiet)
     for (const auto &f : sum.files)
       if (f.find("/estimates/") == std::string::npos && f.find("/series/") == std::string::npos)
         std::fprintf(stderr, "wrote %s\n", f.c_str());
@@ -229,6 +255,7 @@ int main(int argc, char **argv) {
 
   std::vector<std::string> plugin_paths, merge_dirs;
   RunOptions opt;
+  bool quiet = false;
   std::string graph, filter_id, shard, merge_out, merge_graph;
 
   CLI::App *run = app.add_subcommand("run", "run an experiment graph (YAML) and print its tables");
@@ -237,7 +264,7 @@ int main(int argc, char **argv) {
   run->add_option("-j,--threads", opt.threads, "worker threads (default: all cores)");
   run->add_option("--block", opt.block, "samples per batch call into a plugin")->check(CLI::Range(1, 1 << 24));
   run->add_option("-p,--plugin-path", plugin_paths, "extra folder to search for plugins (repeatable)");
-  run->add_flag("-q,--quiet", opt.quiet, "no notices or progress on stderr");
+  run->add_flag("-q,--quiet", quiet, "no notices or progress on stderr");
   run->add_flag("--isolate", opt.isolate, "run each job in a child process: a plugin that crashes or hangs fails only its job");
   run->add_option("--job-timeout", opt.job_timeout_s, "seconds after which a job fails (with --isolate its process is killed)")
       ->check(CLI::NonNegativeNumber);
@@ -281,7 +308,7 @@ int main(int argc, char **argv) {
     return kBadUsage;
   }
   try {
-    if (*run) return cmd_run(graph, plugin_paths, opt);
+    if (*run) return cmd_run(graph, plugin_paths, opt, quiet);
     if (*merge) return cmd_merge(merge_dirs, merge_out, merge_graph);
     if (*report) return cmd_report(report_dir, report_out);
     if (*plugins) return cmd_plugins(plugin_paths);

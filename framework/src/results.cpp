@@ -304,8 +304,8 @@ Table recording_stats_table(const Graph &g, const SinkSpec &sink, const RunSumma
 }
 
 void emit(const Table &t, const SinkSpec &sink, const std::string &suffix, RunSummary &s, const std::string &out_dir,
-          std::FILE *out) {
-  if (sink.print && out) std::fprintf(out, "%s\n", t.to_text().c_str());
+          const std::function<void(const std::string &)> &print) {
+  if (sink.print && print) print(t.to_text());
   if (sink.out.empty()) return;
   std::string base = sink.out;
   for (const char *ext : {".csv", ".md", ".json"})
@@ -486,20 +486,23 @@ RunSummary merge_runs(const std::vector<RunSummary> &shards, const std::vector<s
   return m;
 }
 
-void write_tables(const Graph &g, RunSummary &s, const std::string &out_dir, std::FILE *out) {
+void write_tables(const Graph &g, RunSummary &s, const std::string &out_dir,
+                  const std::function<void(const std::string &)> &print) {
   for (const auto &sink : g.sinks) {
     if (sink.type == "metrics") {
-      emit(metrics_table(g, sink, s), sink, "", s, out_dir, out);
+      emit(metrics_table(g, sink, s), sink, "", s, out_dir, print);
       std::vector<std::string> best;
       const Table sw = sweep_table(g, sink, s, best);
       if (!sw.rows.empty()) {
-        emit(sw, sink, "-sweep", s, out_dir, out);
-        if (sink.print && out)
-          for (const auto &b : best) std::fprintf(out, "%s\n", b.c_str());
-        if (sink.print && out && !best.empty()) std::fprintf(out, "\n");
+        emit(sw, sink, "-sweep", s, out_dir, print);
+        if (sink.print && print && !best.empty()) {
+          std::string lines;
+          for (const auto &b : best) lines += b + "\n";
+          print(lines);
+        }
       }
     } else if (sink.type == "recording-stats") {
-      emit(recording_stats_table(g, sink, s), sink, "", s, out_dir, out);
+      emit(recording_stats_table(g, sink, s), sink, "", s, out_dir, print);
     }
   }
 }

@@ -175,23 +175,25 @@ std::string safe_name(std::string s) {
   return s;
 }
 
+// Progress messages, one per finished job, through the run's log.
 class Progress {
  public:
-  Progress(std::size_t total, bool enabled) : total_(total), enabled_(enabled && ::isatty(2)), start_(clock::now()) {}
+  Progress(std::size_t total, const RunLog &log) : total_(total), log_(log), start_(clock::now()) {}
   void step() {
     const std::size_t d = ++done_;
-    if (!enabled_) return;
+    if (!log_) return;
     std::lock_guard<std::mutex> lock(m_);
     const double el = std::chrono::duration<double>(clock::now() - start_).count();
     const double eta = d ? el / static_cast<double>(d) * static_cast<double>(total_ - d) : 0.0;
-    std::fprintf(stderr, "\r%zu/%zu jobs, %.1f s elapsed, ~%.1f s left   ", d, total_, el, eta);
-    if (d == total_) std::fprintf(stderr, "\n");
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%zu/%zu jobs, %.1f s elapsed, ~%.1f s left", d, total_, el, eta);
+    log_(RunMessage::progress, buf);
   }
 
  private:
   using clock = std::chrono::steady_clock;
   std::size_t total_;
-  bool enabled_;
+  const RunLog &log_;
   clock::time_point start_;
   std::atomic<std::size_t> done_{0};
   std::mutex m_;
@@ -379,8 +381,10 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
     }
     for (const auto &p : f) items.push_back({&in, p, {}});
   }
-  if (!opt.quiet)
-    for (const auto &n : notices) std::fprintf(stderr, "note: %s\n", n.c_str());
+  auto tell = [&](RunMessage kind, const std::string &text) {
+    if (opt.log) opt.log(kind, text);
+  };
+  for (const auto &n : notices) tell(RunMessage::note, n);
 
   // 2. Jobs: filter x parameter set x recording; this shard's share by index.
   std::vector<std::vector<ParamSet>> sets;
@@ -531,21 +535,22 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
               sum.jobs[k] = *it->second;
               done[k] = 1;
             }
-        } else if (!opt.quiet) {
-          std::fprintf(stderr, "note: %s is from another graph or shard: every job runs again\n", prev_path.c_str());
+        } else {
+          tell(RunMessage::note, prev_path + " is from another graph or shard: every job runs again");
         }
       } catch (const std::exception &e) {
-        if (!opt.quiet) std::fprintf(stderr, "note: cannot resume from %s (%s): every job runs again\n", prev_path.c_str(), e.what());
+        tell(RunMessage::note, "cannot resume from " + prev_path + " (" + e.what() + "): every job runs again");
       }
     }
   }
   std::size_t resumed = 0;
   for (auto d : done) resumed += d;
-  if (resumed && !opt.quiet) std::fprintf(stderr, "note: resuming: %zu of %zu jobs were done\n", resumed, jobs.size());
+  if (resumed)
+    tell(RunMessage::note, "resuming: " + std::to_string(resumed) + " of " + std::to_string(jobs.size()) + " jobs were done");
 
   auto interrupted = [&] { return opt.interrupt && opt.interrupt->load(); };
   std::vector<uint8_t> ran(jobs.size(), 0);
-  Progress progress(jobs.size() - resumed, !opt.quiet);
+  Progress progress(jobs.size() - resumed, opt.log);
   // Jobs run recording by recording (the order of `order`), each recording held from its first job to its last.
   std::vector<std::size_t> order(jobs.size());
   for (std::size_t k = 0; k < jobs.size(); ++k) order[k] = k;
@@ -645,8 +650,7 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   sum.interrupted = not_run > 0;
   for (const auto &rs : sum.recordings) {
     if (!rs.ok) sum.problems.push_back("recording skipped: " + rs.error);
-    if (auto it = rs.info.find("warnings"); it != rs.info.end() && !opt.quiet)
-      std::fprintf(stderr, "warning: %s: %s\n", rs.name.c_str(), it->second.c_str());
+    if (auto it = rs.info.find("warnings"); it != rs.info.end()) tell(RunMessage::warning, rs.name + ": " + it->second);
   }
   for (const auto &j : sum.jobs)
     if (!j.ok && sum.recordings[j.recording_index].ok && j.error.rfind("not run:", 0) != 0)
@@ -664,7 +668,7 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
     sum.problems.push_back(e.what());
   }
   if (sum.shards == 1 && !sum.interrupted) {
-    write_tables(g, sum, out_dir, opt.out);
+    write_tables(g, sum, out_dir, [&](const std::string &text) { tell(RunMessage::table, text); });
     write_reports(g, sum, out_dir);  // last: it reads what the run wrote
   }
   std::sort(sum.files.begin(), sum.files.end());

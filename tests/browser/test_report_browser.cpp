@@ -284,8 +284,6 @@ int main() {
     resolve_graph(g, reg);
     RunOptions opt;
     opt.output_dir = work + "/out";
-    opt.quiet = true;
-    opt.out = nullptr;
     const RunSummary s = run_graph(g, opt);
     check(s.ok(), "the run succeeds");
     const std::string report = work + "/out/report.html";

@@ -66,11 +66,7 @@ TEST_CASE("renaudin benchmark model reproduces the authors' Renaudin scores on t
   const fs::path dir = fs::temp_directory_path() / ("attitude-renaudin-" + std::to_string(::getpid()));
   RunOptions opt;
   opt.output_dir = dir.string();
-  opt.quiet = true;
-  std::FILE *sink = std::fopen("/dev/null", "w");
-  opt.out = sink;
   const RunSummary s = run_graph(g, opt);
-  std::fclose(sink);
   fs::remove_all(dir);
   for (const auto &p : s.problems) INFO(p);
   REQUIRE(s.ok());

@@ -128,11 +128,7 @@ TEST_CASE("robust and the filters outside the benchmark on the six phone recordi
   resolve_graph(g, reg);
   RunOptions opt;
   opt.output_dir = temp_dir("robust-phones-out");
-  opt.quiet = true;
-  std::FILE *devnull = std::fopen("/dev/null", "w");
-  opt.out = devnull;
   const RunSummary s = run_graph(g, opt);
-  std::fclose(devnull);
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 6);
   // Best reference score per recording (reference_scores.csv, 100 Hz, own calibration).

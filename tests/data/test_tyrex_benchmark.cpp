@@ -104,11 +104,7 @@ RunSummary run_variant(const std::string &base, const std::string &name, const s
   resolve_graph(g, reg);
   RunOptions opt;
   opt.output_dir = dir + "/out";
-  opt.quiet = true;
-  std::FILE *devnull = std::fopen("/dev/null", "w");
-  opt.out = devnull;
   RunSummary s = run_graph(g, opt);
-  std::fclose(devnull);
   return s;
 }
 

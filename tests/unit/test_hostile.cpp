@@ -53,8 +53,6 @@ RunSummary run(const std::string &name, const std::vector<std::string> &filters,
   resolve_graph(g, reg);
   RunOptions opt;
   opt.output_dir = dir + "/out";
-  opt.quiet = true;
-  opt.out = nullptr;
   opt.isolate = isolate;
   opt.job_timeout_s = timeout;
   return run_graph(g, opt);

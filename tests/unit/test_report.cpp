@@ -84,11 +84,7 @@ struct Folder {
     resolve_graph(g, reg);
     RunOptions opt;
     opt.output_dir = out;
-    opt.quiet = true;
-    std::FILE *sink = std::fopen("/dev/null", "w");
-    opt.out = sink;
     const RunSummary s = run_graph(g, opt);
-    std::fclose(sink);
     REQUIRE(s.ok());
     REQUIRE(std::find(s.files.begin(), s.files.end(), out + "/report.html") != s.files.end());
   }

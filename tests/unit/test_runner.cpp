@@ -84,11 +84,7 @@ TEST_CASE("a run isolates a failing recording and a failing filter, and finishes
   resolve_graph(g, reg);
   RunOptions opt;
   opt.output_dir = fx.dir + "/out";
-  opt.quiet = true;
-  std::FILE *sink = std::fopen("/dev/null", "w");
-  opt.out = sink;
   const RunSummary s = run_graph(g, opt);
-  std::fclose(sink);
   REQUIRE(s.recordings.size() == 3);
   CHECK(s.recordings[0].name == "a_short");
   CHECK(s.recordings[1].name == "b_long");
@@ -132,16 +128,12 @@ TEST_CASE("parallel and serial runs give identical results", "[runner]") {
   Graph g = parse_graph(fx.graph("  - {plugin: madgwick, params: {beta: [0.02, 0.05, 0.1]}}\n  - mahony\n", "[ab]_*.csv"));
   resolve_graph(g, reg);
   RunOptions opt;
-  opt.quiet = true;
-  std::FILE *sink = std::fopen("/dev/null", "w");
-  opt.out = sink;
   opt.output_dir = fx.dir + "/serial";
   opt.threads = 1;
   const RunSummary a = run_graph(g, opt);
   opt.output_dir = fx.dir + "/parallel";
   opt.threads = 4;
   const RunSummary b = run_graph(g, opt);
-  std::fclose(sink);
   REQUIRE(a.jobs.size() == 8);
   REQUIRE(b.jobs.size() == 8);
   for (std::size_t i = 0; i < a.jobs.size(); ++i) {

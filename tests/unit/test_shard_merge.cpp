@@ -97,8 +97,6 @@ Graph load(const std::string &path) {
 RunSummary run(const Graph &g, const std::string &out, std::size_t shard = 0, std::size_t shards = 1) {
   RunOptions opt;
   opt.output_dir = out;
-  opt.quiet = true;
-  opt.out = nullptr;
   opt.threads = 2;
   opt.shard = shard;
   opt.shards = shards;
@@ -184,7 +182,7 @@ TEST_CASE("shards 1 to 7 hold every job exactly once and merge into the unsharde
     RunSummary merged = merge_runs(shards, dirs);
     const std::string out = sw.dir + "/n" + std::to_string(n) + "/merged";
     write_file_atomic(out + "/run.json", run_to_json(merged));
-    write_tables(g, merged, out, nullptr);
+    write_tables(g, merged, out);
     CHECK(merged.ok());
     REQUIRE(table_files(out) == files);
     for (const auto &f : files) {
@@ -209,7 +207,7 @@ TEST_CASE("more shards than jobs: the extra shards are empty and the merge is st
     shards.push_back(read_run_json(dirs.back() + "/run.json"));
   }
   RunSummary merged = merge_runs(shards, dirs);
-  write_tables(g, merged, sw.dir + "/merged", nullptr);
+  write_tables(g, merged, sw.dir + "/merged");
   for (const auto &f : table_files(sw.dir + "/whole")) {
     INFO(f);
     CHECK(read_file(sw.dir + "/merged/" + f) == read_file(sw.dir + "/whole/" + f));

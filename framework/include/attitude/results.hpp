@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <map>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -74,7 +75,8 @@ RunSummary merge_runs(const std::vector<RunSummary> &shards, const std::vector<s
 
 // Every table sink of the graph, printed to `out` (when the sink prints) and written under out_dir as
 // <out>.csv, <out>.md and <out>.json. Appends the files to s.files and write failures to s.problems.
-void write_tables(const Graph &g, RunSummary &s, const std::string &out_dir, std::FILE *out);
+void write_tables(const Graph &g, RunSummary &s, const std::string &out_dir,
+                  const std::function<void(const std::string &)> &print = {});
 
 // JSON string quoting.
 std::string json_quote(const std::string &s);

@@ -13,17 +13,29 @@
 
 #include <atomic>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace attitude {
 
+// What a run tells while it works. The runner prints nothing itself: it hands each message to
+// RunOptions::log (the command-line program prints notes and warnings on stderr, progress on a terminal,
+// tables on stdout). Called from the thread running the graph, or (progress) from a worker thread, one call
+// at a time.
+enum class RunMessage {
+  note,      // what the run found or decided ("84 of the 126 selected recordings are present under ...")
+  warning,   // "<recording>: <what its readers did>" (gaps held, times in file order, ...)
+  progress,  // "12/84 jobs, 3.1 s elapsed, ~18.2 s left" (each finished job)
+  table,     // a table sink's text rendering, and the best parameter sets of a sweep
+};
+using RunLog = std::function<void(RunMessage, const std::string &)>;
+
 struct RunOptions {
   std::string output_dir;    // "" = results/<experiment> (a shard: results/<experiment>/shard-K-of-N)
   unsigned threads = 0;      // 0 = the graph's `threads`, else all cores
   std::size_t block = 4096;  // samples per update_batch call
-  bool quiet = false;        // no notices or progress on stderr
-  std::FILE *out = stdout;   // where tables are printed (nullptr: nowhere)
+  RunLog log;                // where notes, warnings, progress and tables go (empty: nowhere)
   std::size_t shard = 0, shards = 1;  // run jobs with index % shards == shard
   bool isolate = false;      // each job in a child process: a crashing or hanging plugin fails only its job
   double job_timeout_s = 0;  // > 0: a job running longer fails (isolate: the child is killed; in process: the
