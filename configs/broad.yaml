@@ -5,6 +5,18 @@
 #
 # The trials are read from ${DATASETS}/broad/mat (ATTITUDE_DATASETS, by default ../shared/datasets beside
 # the checkout); without them the run uses the trial shipped in datasets/broad/ (CC BY 4.0, see its README).
+#
+# Which Madgwick: the textbook one (Madgwick's report), the plugin's defaults `gradient_frame: enu` and
+# `mag_reference_scale: full`. BROAD's published Madgwick numbers come from the widely copied x-io C code,
+# whose conventions differ: its objective is written in a north-west-up frame (north along x) and it builds
+# the earth-field reference at half size (its `_2bx`/`_2bz` are really b_x/b_z; dlaidig/broad#1). The two
+# forms give different estimates, so this job's Madgwick row does not equal BROAD's published values: on
+# the 13 trials of ${DATASETS}/broad/mat at beta = 0.12 the textbook form averages 5.71 deg total RMSE, the
+# x-io form 5.41 deg (BROAD's published 5.412); the textbook form is better on some trials and worse on
+# others (tests/data/test_broad.cpp checks, on three trials, that the textbook form stays within 1 deg of
+# the published value or better, and that the x-io settings reproduce it). beta = 0.12 is BROAD's TAGP,
+# found for the x-io form. To reproduce the published numbers, give the Madgwick `gradient_frame: nwu,
+# mag_reference_scale: half`. (Mahony's `mag_reference: measured` is that C code's re-measured reference.)
 experiment: broad
 description: Madgwick, Mahony and plain gyro integration on BROAD, at BROAD's trial-agnostic parameters.
 
@@ -19,7 +31,7 @@ inputs:
 
 filters:
   - plugin: madgwick
-    params: {beta: 0.12, zeta: 0.0}   # BROAD's TAGP for Madgwick (no bias term)
+    params: {beta: 0.12, zeta: 0.0}   # BROAD's TAGP for Madgwick (no bias term); textbook form (see above)
   - plugin: mahony
     params: {kp: 0.74, ki: 0.0012, mag_reference: measured}   # BROAD's TAGP for Mahony
   - plugin: gyro

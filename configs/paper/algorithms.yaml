@@ -1,7 +1,8 @@
 # Table III and Fig. 10 of the seed paper: every filter and the phone's own attitude on the recordings
-# without magnetic perturbation (texting, phoning, swinging, pocket): mean and STD of the quaternion angle
-# difference and of the yaw, pitch and roll errors, averaged over the recordings; QAD over time for the
-# texting recording.
+# without magnetic perturbation of the paper's four walking motions (texting, phoning, swinging, back pocket;
+# the paper has no front-pocket motion): mean and STD of the quaternion angle difference and of the yaw,
+# pitch and roll errors, averaged over the recordings; the same per phone model (the paper reports a study
+# on a Nexus 5); QAD over time for the texting recordings.
 base: common.yaml
 experiment: paper-algorithms
 description: Table III - the filters compared on the recordings without magnetic perturbation.
@@ -14,8 +15,9 @@ inputs:
     alignment: extrapolate-mag
     calibration: own
     mag_perturbation: [0]
-    motions: [texting, phoning, swinging, frontpocket, backpocket]
+    motions: [texting, phoning, swinging, backpocket]
 sinks:
   - {type: metrics, metrics: [paper], out: table3}
+  - {type: metrics, metrics: [paper], group_by: device, out: table3-by-device}
   - {type: series, recordings: ["*_NoDist_Texting"], every: 4}
   - {type: report}   # results/<experiment>/report.html: the tables as charts, with the series plotted
