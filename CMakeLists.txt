@@ -78,7 +78,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
-# zlib: the MAT-file structure check inflates compressed variables (framework/src/mat5_check.cpp).
+# zlib: the MAT-file structure check inflates compressed variables (framework/io/src/mat5_check.cpp).
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)

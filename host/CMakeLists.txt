@@ -1,33 +1,10 @@
-# The `attitude` command-line program.
-add_executable(attitude attitude_main.cpp)
-target_link_libraries(attitude PRIVATE attitude_framework attitude_warnings CLI11::CLI11)
-install(TARGETS attitude RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-
-# libattitude_host: the C host API (include/attitude/host.h) over the framework's plugin loader, a shared
-# library that exports the atth_* functions alone (version script; the framework is linked in statically).
-file(GLOB _host_api_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(attitude_host SHARED ${_host_api_sources})
-add_library(attitude::host ALIAS attitude_host)
-target_include_directories(attitude_host PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(attitude_host PUBLIC attitude_abi PRIVATE attitude_framework attitude_warnings ${CMAKE_DL_LIBS})
-# The plugin folder relative to the library's folder: identical in the build tree and the install tree.
-file(RELATIVE_PATH _host_plugin_rel "/prefix/${CMAKE_INSTALL_LIBDIR}" "/prefix/${ATTITUDE_PLUGIN_INSTALL_DIR}")
-target_compile_definitions(attitude_host PRIVATE
-  ATTITUDE_HOST_PLUGIN_DIR_FROM_LIB="${_host_plugin_rel}"
-  ATTITUDE_HOST_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${ATTITUDE_PLUGIN_INSTALL_DIR}"
-  ATTITUDE_HOST_VERSION_STRING="${PROJECT_VERSION}")
-set_target_properties(attitude_host PROPERTIES
-  EXPORT_NAME host
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}
-  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/attitude_host.map)
-target_link_options(attitude_host PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/attitude_host.map"
-  "LINKER:-z,defs" "LINKER:--exclude-libs,ALL" "LINKER:--as-needed")
-install(TARGETS attitude_host EXPORT attitudeTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(FILES include/attitude/host.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/attitude)
+# The programs and the library on top of the framework, each in its folder:
+#   cli/      the `attitude` command-line program
+#   checker/  `attitude-check-plugin`, the conformance checker's program (`attitude check-plugin` runs it)
+#   c_api/    libattitude_host, the C host API for C programs
+add_subdirectory(checker)
+add_subdirectory(cli)
+add_subdirectory(c_api)
 
 # The installed CMake package (find_package(attitude)) and pkg-config files; host/ is the last folder
 # configured, so every exported target exists by now.

@@ -27,8 +27,10 @@ target_compile_definitions(attitude_test_support PUBLIC
 
 
 file(GLOB _unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
-add_executable(attitude_unit_tests support/main_unit.cpp ${_unit_sources})
-target_link_libraries(attitude_unit_tests PRIVATE attitude_test_support attitude_warnings yaml-cpp PkgConfig::MATIO ZLIB::ZLIB)
+# The unit tests run the plugin checker in process, with its allocation counter.
+add_executable(attitude_unit_tests support/main_unit.cpp ${_unit_sources} $<TARGET_OBJECTS:attitude_alloc_counter>)
+target_link_libraries(attitude_unit_tests PRIVATE attitude_test_support attitude_checker attitude_warnings yaml-cpp
+  PkgConfig::MATIO ZLIB::ZLIB)
 if(ATTITUDE_SANITIZE)
   # The robustness tests crash plugins on purpose (SIGSEGV in a child process) and check that the host reports
   # that signal: AddressSanitizer must leave SIGSEGV alone (handle_segv=0) for the signal to reach the parent.

@@ -44,7 +44,7 @@ timeout=${FUZZ_TIMEOUT:-25}
 # in about 60 % of the time, for 60 s of fuzzing per target.
 opt=${FUZZ_OPT:--O1}
 # libFuzzer's own limits: 2 GB resident, and no single allocation above it. The MAT-file readers bound what
-# libmatio may allocate before it reads a file (framework/src/mat5_check.cpp), so a damaged .mat costs them
+# libmatio may allocate before it reads a file (framework/io/src/mat5_check.cpp), so a damaged .mat costs them
 # no more than a real one; anything that still asks for that much memory is a finding.
 rss_mb=${FUZZ_RSS_MB:-2048}
 malloc_mb=${FUZZ_MALLOC_MB:-$rss_mb}

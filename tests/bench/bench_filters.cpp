@@ -3,9 +3,9 @@
 //
 // Data: BROAD trial 01 (shared datasets, else the trial shipped in datasets/broad/), all 56,940 samples
 // per iteration. Report figures as ratios to direct/madgwick measured in the same run.
-#include <attitude/broad.hpp>
-#include <attitude/filter_instance.hpp>
-#include <attitude/plugin_registry.hpp>
+#include <attitude/hosting/filter_instance.hpp>
+#include <attitude/hosting/plugin_registry.hpp>
+#include <attitude/io/broad.hpp>
 
 #include <benchmark/benchmark.h>
 

@@ -12,11 +12,11 @@
 
 #include <algorithm>
 #include <array>
-#include <attitude/graph.hpp>
-#include <attitude/plugin_registry.hpp>
-#include <attitude/runner.hpp>
-#include <attitude/synthetic.hpp>
-#include <attitude/text_table.hpp>
+#include <attitude/core/synthetic.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/hosting/plugin_registry.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/runner/runner.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

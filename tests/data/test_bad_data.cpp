@@ -3,9 +3,9 @@
 // stays finite whatever arrives. (Readers' malformed-line errors in detail: tests/unit/test_tyrex_reader_errors.cpp.)
 #include "support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/text_table.hpp>
-#include <attitude/tyrex_pipeline.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/smartphone/pipeline.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -1,8 +1,8 @@
 // Real-data regression on the three BROAD trials (shared datasets).
 #include "support.hpp"
 
-#include <attitude/broad.hpp>
-#include <attitude/metrics.hpp>
+#include <attitude/core/metrics.hpp>
+#include <attitude/io/broad.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -2,8 +2,8 @@
 // parameters against the values the benchmark's README publishes.
 #include "support.hpp"
 
-#include <attitude/calibration.hpp>
-#include <attitude/text_table.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/sensors/calibration.hpp>
 
 #include <catch2/catch.hpp>
 

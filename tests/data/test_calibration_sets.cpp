@@ -4,10 +4,10 @@
 // does). Without the development set, the sets of the six unpacked recordings.
 #include "support.hpp"
 
-#include <attitude/calibration.hpp>
-#include <attitude/earth_reference.hpp>
-#include <attitude/text_table.hpp>
-#include <attitude/tyrex_pipeline.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/sensors/calibration.hpp>
+#include <attitude/sensors/earth_reference.hpp>
+#include <attitude/smartphone/pipeline.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -1,9 +1,9 @@
 // Every MATLAB file of the shared datasets (BROAD trials, Qualisys ground truth) and the trial the project
-// ships passes the structure check that runs before libmatio (framework/src/mat5_check.cpp), well inside its
+// ships passes the structure check that runs before libmatio (framework/io/src/mat5_check.cpp), well inside its
 // limits: the limits refuse damaged files, never a real recording.
 #include "support.hpp"
 
-#include <attitude/mat5_check.hpp>
+#include <attitude/io/mat5_check.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -9,8 +9,8 @@
 // the filter's behaviour moves them by more.
 #include "support.hpp"
 
-#include <attitude/broad.hpp>
-#include <attitude/metrics.hpp>
+#include <attitude/core/metrics.hpp>
+#include <attitude/io/broad.hpp>
 
 #include <catch2/catch.hpp>
 

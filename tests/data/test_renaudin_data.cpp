@@ -1,8 +1,8 @@
 // Renaudin on the shared smartphone recordings: the benchmark model against the authors' own scores.
 #include <unistd.h>
 
-#include <attitude/graph.hpp>
-#include <attitude/runner.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/runner/runner.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>

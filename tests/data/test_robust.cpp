@@ -8,10 +8,10 @@
 // exits 77 with a message (CTest: skipped).
 #include <yaml-cpp/yaml.h>
 
-#include <attitude/broad.hpp>
-#include <attitude/graph.hpp>
-#include <attitude/metrics.hpp>
-#include <attitude/runner.hpp>
+#include <attitude/core/metrics.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/io/broad.hpp>
+#include <attitude/runner/runner.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>

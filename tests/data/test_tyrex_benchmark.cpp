@@ -5,11 +5,11 @@
 // matches their published overall numbers to about 0.05°.
 #include "support.hpp"
 
-#include <attitude/graph.hpp>
-#include <attitude/runner.hpp>
-#include <attitude/table.hpp>
-#include <attitude/text_table.hpp>
-#include <attitude/tyrex_pipeline.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/io/table_writer.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/runner/runner.hpp>
+#include <attitude/smartphone/pipeline.hpp>
 
 #include <catch2/catch.hpp>
 

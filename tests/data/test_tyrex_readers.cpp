@@ -5,8 +5,8 @@
 // scores in reference_scores.csv.
 #include "support.hpp"
 
-#include <attitude/path_nocase.hpp>
-#include <attitude/tyrex.hpp>
+#include <attitude/core/path_nocase.hpp>
+#include <attitude/smartphone/readers.hpp>
 
 #include <catch2/catch.hpp>
 

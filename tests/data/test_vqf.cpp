@@ -3,8 +3,8 @@
 // trial of mat/ against baselines_dev.json.
 #include <yaml-cpp/yaml.h>
 
-#include <attitude/broad.hpp>
-#include <attitude/metrics.hpp>
+#include <attitude/core/metrics.hpp>
+#include <attitude/io/broad.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>

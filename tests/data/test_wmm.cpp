@@ -2,10 +2,10 @@
 // (../shared/datasets/wmm), and the smartphone benchmark's reference vectors (docs/benchmark-protocol.md 3.2).
 #include "support.hpp"
 
-#include <attitude/earth_reference.hpp>
-#include <attitude/error.hpp>
-#include <attitude/text_table.hpp>
-#include <attitude/wmm.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/sensors/earth_reference.hpp>
+#include <attitude/sensors/wmm.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -1,11 +1,11 @@
-// Fuzz target: the BROAD CSV reader with its sidecar (read_broad_csv, framework/src/broad.cpp). One input
+// Fuzz target: the BROAD CSV reader with its sidecar (read_broad_csv, framework/io/src/broad.cpp). One input
 // holds both files: the CSV, then the line "%%meta.json%%", then <stem>.meta.json. Without the separator the
 // sidecar is absent (the reader's missing-sidecar error). Both go to one temporary folder per process.
 // Seeds: corpus/broad_csv/ (BROAD trials trimmed to a few dozen rows, intervals adjusted; corpus/README.md).
 #include "fuzz_support.hpp"
 
-#include <attitude/broad.hpp>
-#include <attitude/error.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/io/broad.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, std::size_t size) {
   static const std::string csv = attitude_fuzz::temp_dir().file("trial.csv");

@@ -1,10 +1,10 @@
-// Fuzz target: the BROAD MATLAB reader (read_broad_mat, framework/src/broad.cpp). libmatio reads from a
+// Fuzz target: the BROAD MATLAB reader (read_broad_mat, framework/io/src/broad.cpp). libmatio reads from a
 // path, so each input is written to one temporary file per process and read from there.
 // Seeds: corpus/broad_mat/ (BROAD trials trimmed to a few dozen rows; corpus/README.md).
 #include "fuzz_support.hpp"
 
-#include <attitude/broad.hpp>
-#include <attitude/error.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/io/broad.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, std::size_t size) {
   static const std::string path = attitude_fuzz::temp_dir().file("trial.mat");

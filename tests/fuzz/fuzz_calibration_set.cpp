@@ -1,12 +1,12 @@
-// Fuzz target: the calibration set YAML reader (calibration_set_from_yaml, framework/src/calibration_set.cpp).
+// Fuzz target: the calibration set YAML reader (calibration_set_from_yaml, framework/sensors/src/calibration_set.cpp).
 // A set it accepts is written again (to_yaml) and re-read: calibration.hpp promises an exact round trip
 // (17 significant digits), so any difference aborts.
 // Seeds: corpus/calibration_set/ (sets written by to_yaml from the tyrex calibration recordings, and
 // hand-written variants of the documented form).
 #include "fuzz_support.hpp"
 
-#include <attitude/calibration.hpp>
-#include <attitude/error.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/sensors/calibration.hpp>
 
 namespace {
 

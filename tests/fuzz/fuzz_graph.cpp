@@ -1,4 +1,4 @@
-// Fuzz target: the YAML experiment graph (parse_graph_text + resolve_graph, framework/src/graph.cpp), resolved
+// Fuzz target: the YAML experiment graph (parse_graph_text + resolve_graph, framework/experiment/src/graph.cpp), resolved
 // against a registry of the plugins this build made, so plugin ids and parameter values (types, counts,
 // ranges, enums, sweeps) are checked too. The graph's folder is a per-process temporary folder holding fixed
 // files for `base:`: common.yaml (configs/paper/common.yaml), benchmark.yaml (configs/tyrex/benchmark.yaml)
@@ -6,10 +6,10 @@
 // Seeds: corpus/graph/ (the project's configs/ and graphs of docs/graph.md's forms).
 #include "fuzz_support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/graph.hpp>
-#include <attitude/plugin_registry.hpp>
-#include <attitude/text_table.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/hosting/plugin_registry.hpp>
+#include <attitude/io/text_reader.hpp>
 
 namespace {
 

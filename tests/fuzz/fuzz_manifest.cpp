@@ -1,10 +1,10 @@
-// Fuzz target: the smartphone benchmark's manifest (read_tyrex_manifest, framework/src/tyrex_manifest.cpp,
+// Fuzz target: the smartphone benchmark's manifest (read_tyrex_manifest, framework/smartphone/src/manifest.cpp,
 // with parse_time_intervals for its bad_intervals column), then a look-up by name.
 // Seeds: corpus/manifest/ (lines of the tyrex manifest.csv; corpus/README.md).
 #include "fuzz_support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/tyrex.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/smartphone/readers.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, std::size_t size) {
   static const std::string path = attitude_fuzz::temp_dir().file("manifest.csv");

@@ -1,4 +1,4 @@
-// Fuzz target: whole Android and iOS recording folders (read_phone_recording, framework/src/tyrex.cpp,
+// Fuzz target: whole Android and iOS recording folders (read_phone_recording, framework/smartphone/src/readers.cpp,
 // which picks read_android_recording or read_ios_recording from the folder's contents). One input holds
 // several files, each introduced by a line "%%file NAME" (NAME: letters, digits, '.', '-', '_'; any
 // letter case, as the reader matches names ignoring case); text before the first such line is ignored.
@@ -6,8 +6,8 @@
 // Seeds: corpus/phone_recording/ (the tyrex recordings' files trimmed to a few lines; corpus/README.md).
 #include "fuzz_support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/tyrex.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/smartphone/readers.hpp>
 
 #include <filesystem>
 

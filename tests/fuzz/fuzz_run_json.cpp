@@ -1,12 +1,12 @@
-// Fuzz target: run.json reading (read_run_json, framework/src/results.cpp), the file `attitude merge` and
+// Fuzz target: run.json reading (read_run_json, framework/experiment/src/results.cpp), the file `attitude merge` and
 // `attitude report` read back. What was read is written again (run_to_json) and re-read: a run the reader
 // accepted must come back from its own serialisation (no error, the same fields and counts), else the
 // target fails. The same text also goes through job_from_json (how an isolated job reports to the runner).
 // Seeds: corpus/run_json/ (run.json files of the project's own test runs on synthetic recordings).
 #include "fuzz_support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/results.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/experiment/results.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, std::size_t size) {
   static const std::string path = attitude_fuzz::temp_dir().file("run.json");

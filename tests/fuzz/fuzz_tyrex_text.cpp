@@ -1,11 +1,11 @@
-// Fuzz target: the text readers of the smartphone recordings (framework/src/tyrex.cpp): read_timed_table
+// Fuzz target: the text readers of the smartphone recordings (framework/smartphone/src/readers.cpp): read_timed_table
 // with the column counts the Android and iOS files use, read_ini (record.properties, description.txt) and
 // read_time_alignment (timeAlignment.txt). The first byte picks the reader, the rest is the file.
 // Seeds: corpus/tyrex_text/ (lines of the tyrex recordings; corpus/README.md).
 #include "fuzz_support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/tyrex.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/smartphone/readers.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, std::size_t size) {
   if (size == 0) return 0;

@@ -1,11 +1,11 @@
-// Fuzz target: World Magnetic Model coefficient files (parse_wmm_cof, framework/src/wmm.cpp) and the field
+// Fuzz target: World Magnetic Model coefficient files (parse_wmm_cof, framework/sensors/src/wmm.cpp) and the field
 // of what was read (wmm_field) at a few points and dates: the poles, the equator, a high altitude, the
 // start, middle and end of the validity interval and one date outside it.
 // Seeds: corpus/wmm/ (the official WMM2015/2020/2025 .COF files, public domain; corpus/README.md).
 #include "fuzz_support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/wmm.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/sensors/wmm.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, std::size_t size) {
   try {

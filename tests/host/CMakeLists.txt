@@ -23,5 +23,5 @@ find_program(ATTITUDE_CLANG clang)
 if(ATTITUDE_CLANG)
   add_test(NAME "host: host.h is clean under clang -Weverything -Wpadded"
            COMMAND ${ATTITUDE_CLANG} -std=c99 -Weverything -Wpadded -Wno-unused-macros -Werror -fsyntax-only
-                   -I${CMAKE_SOURCE_DIR}/abi/include -x c ${CMAKE_SOURCE_DIR}/host/include/attitude/host.h)
+                   -I${CMAKE_SOURCE_DIR}/abi/include -x c ${CMAKE_SOURCE_DIR}/host/c_api/include/attitude/host.h)
 endif()

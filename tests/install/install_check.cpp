@@ -12,8 +12,8 @@
 //   less METRICS.csv A B COLUMN     in a metrics table (filter,recording,...), filter A's COLUMN is smaller
 //                                   than filter B's on every recording
 #include <algorithm>
-#include <attitude/broad.hpp>
-#include <attitude/error.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/io/broad.hpp>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>

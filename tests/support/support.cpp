@@ -1,7 +1,7 @@
 #include "support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/graph.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/experiment/graph.hpp>
 
 #include <catch2/catch.hpp>
 

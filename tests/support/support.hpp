@@ -1,10 +1,10 @@
 // Shared helpers of the test suite.
 #pragma once
 
-#include <attitude/filter_instance.hpp>
-#include <attitude/plugin_registry.hpp>
-#include <attitude/recording.hpp>
-#include <attitude/rotation.hpp>
+#include <attitude/core/recording.hpp>
+#include <attitude/core/rotation.hpp>
+#include <attitude/hosting/filter_instance.hpp>
+#include <attitude/hosting/plugin_registry.hpp>
 
 #include <map>
 #include <string>

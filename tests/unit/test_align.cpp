@@ -1,6 +1,6 @@
 // Alignment onto a grid and ground-truth interpolation, against values worked out by hand.
-#include <attitude/align.hpp>
-#include <attitude/error.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/sensors/align.hpp>
 
 #include <catch2/catch.hpp>
 

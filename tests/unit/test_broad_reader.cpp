@@ -2,8 +2,8 @@
 // file and the variable or line.
 #include "support.hpp"
 
-#include <attitude/broad.hpp>
-#include <attitude/error.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/io/broad.hpp>
 
 #include <catch2/catch.hpp>
 #include <matio.h>

@@ -1,7 +1,7 @@
 // Sensor calibration on synthetic data with known M and b: exact recovery without noise, first-order
 // statistical bounds with noise, the benchmark's detection rules, and the error cases.
-#include <attitude/calibration.hpp>
-#include <attitude/error.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/sensors/calibration.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -4,7 +4,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <attitude/plugin_check.hpp>
+#include <attitude/checker/plugin_check.hpp>
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>

@@ -7,7 +7,7 @@
 // scalar Kalman filter with steady gain k_i (Riccati below), the same in every attitude of the device.
 #include "support.hpp"
 
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 
 #include <catch2/catch.hpp>
 

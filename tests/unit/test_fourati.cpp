@@ -1,7 +1,7 @@
 // Fourati's complementary filter through the ABI on synthetic data with exactly known attitude.
 #include "support.hpp"
 
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 
 #include <Eigen/SVD>
 

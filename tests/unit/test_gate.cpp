@@ -1,9 +1,9 @@
 // The detect / wait / replay magnetometer gate around plugins, and the QSF detectors.
 #include "support.hpp"
 
-#include <attitude/gate.hpp>
-#include <attitude/qsf.hpp>
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
+#include <attitude/hosting/gate.hpp>
+#include <attitude/sensors/qsf.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -1,8 +1,8 @@
 // YAML graphs: every problem is reported with file:line:col and what was expected; nothing runs partly.
 #include "support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/graph.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/experiment/graph.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -3,11 +3,11 @@
 // the C boundary or a hang is only a failed job.
 #include "support.hpp"
 
-#include <attitude/graph.hpp>
-#include <attitude/runner.hpp>
-#include <attitude/synthetic.hpp>
-#include <attitude/table.hpp>
-#include <attitude/text_table.hpp>
+#include <attitude/core/synthetic.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/io/table_writer.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/runner/runner.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -1,7 +1,7 @@
 // Madgwick through the ABI on synthetic data with exactly known attitude.
 #include "support.hpp"
 
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -6,7 +6,7 @@
 // martin: pitch and roll < 0.1°; vqf, mekf, robust: their rejection); this one is the side-by-side
 // measurement, and asserts what holds for every filter: outputs stay unit and finite, and a filter that does
 // not use the magnetometer is not changed by it at all (bitwise).
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>

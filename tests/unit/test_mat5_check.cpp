@@ -1,11 +1,11 @@
-// The MAT-file structure check (framework/src/mat5_check.cpp) on files written here byte by byte from the
+// The MAT-file structure check (framework/io/src/mat5_check.cpp) on files written here byte by byte from the
 // level-5 format: well-formed files pass with exact counts and libmatio then reads them back; files whose
 // declarations are not backed by their bytes, or exceed the limits, are refused with the offending field.
 #include <zlib.h>
 
-#include <attitude/error.hpp>
-#include <attitude/mat5_check.hpp>
-#include <attitude/mat_file.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/io/mat5_check.hpp>
+#include <attitude/io/mat_file.hpp>
 #include <catch2/catch.hpp>
 #include <cstdint>
 #include <cstring>

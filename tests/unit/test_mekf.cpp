@@ -6,7 +6,7 @@
 // can restate independently.
 #include "support.hpp"
 
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 
 #include <catch2/catch.hpp>
 

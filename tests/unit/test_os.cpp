@@ -2,7 +2,7 @@
 // samples carry device_q.
 #include "support.hpp"
 
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -8,7 +8,7 @@
 // 3x3 Riccati recursion (P- = P + q I, P+ = (P-^-1 + L)^-1) to its steady state; the error then decays per
 // sample by A = P+ (P-)^-1, whose largest eigenvalue gives the slowest time constant tau.
 #include <Eigen/Eigenvalues>
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>

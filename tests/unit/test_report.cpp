@@ -1,16 +1,16 @@
-// The HTML report (attitude/report.hpp) of a results folder made here: a small graph run on synthetic
+// The HTML report (attitude/report/report.hpp) of a results folder made here: a small graph run on synthetic
 // recordings written in BROAD's CSV format, with table, recording-stats, series and report sinks.
 #include <sys/wait.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <attitude/error.hpp>
-#include <attitude/graph.hpp>
-#include <attitude/report.hpp>
-#include <attitude/results.hpp>
-#include <attitude/runner.hpp>
-#include <attitude/synthetic.hpp>
-#include <attitude/text_table.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/core/synthetic.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/experiment/results.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/report/report.hpp>
+#include <attitude/runner/runner.hpp>
 #include <catch2/catch.hpp>
 #include <cctype>
 #include <cmath>

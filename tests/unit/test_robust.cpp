@@ -1,7 +1,7 @@
 // The robust MEKF (plugins/robust) through the ABI on synthetic data with exactly known attitude.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>

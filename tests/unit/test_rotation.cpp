@@ -1,6 +1,6 @@
 // Rotation helpers against values computed by hand.
-#include <attitude/metrics.hpp>
-#include <attitude/rotation.hpp>
+#include <attitude/core/metrics.hpp>
+#include <attitude/core/rotation.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -2,11 +2,11 @@
 // data): tables, files written whole, failures isolated to their job, exit statuses.
 #include "support.hpp"
 
-#include <attitude/graph.hpp>
-#include <attitude/results.hpp>
-#include <attitude/runner.hpp>
-#include <attitude/synthetic.hpp>
-#include <attitude/text_table.hpp>
+#include <attitude/core/synthetic.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/experiment/results.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/runner/runner.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -2,7 +2,7 @@
 // runtime rule, exceptions turned into error codes, batch = per-sample, state save/restore, size rules.
 #include "support.hpp"
 
-#include <attitude/error.hpp>
+#include <attitude/core/error.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -10,13 +10,13 @@
 // to the same double. So nothing may differ, apart from the jobs' wall times, which no table here shows.
 #include "support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/graph.hpp>
-#include <attitude/results.hpp>
-#include <attitude/runner.hpp>
-#include <attitude/synthetic.hpp>
-#include <attitude/table.hpp>
-#include <attitude/text_table.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/core/synthetic.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/experiment/results.hpp>
+#include <attitude/io/table_writer.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/runner/runner.hpp>
 
 #include <catch2/catch.hpp>
 

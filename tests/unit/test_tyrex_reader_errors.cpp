@@ -3,10 +3,10 @@
 // error naming the file and line. The real recordings are read in tests/data/test_tyrex_readers.cpp.
 #include "support.hpp"
 
-#include <attitude/error.hpp>
-#include <attitude/path_nocase.hpp>
-#include <attitude/qualisys.hpp>
-#include <attitude/tyrex.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/core/path_nocase.hpp>
+#include <attitude/io/qualisys.hpp>
+#include <attitude/smartphone/readers.hpp>
 
 #include <catch2/catch.hpp>
 

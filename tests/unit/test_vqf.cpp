@@ -4,7 +4,7 @@
 // The accelerometer filter is a 2nd-order Butterworth with f_c = sqrt(2)/(2 pi tau): its continuous step
 // response is s(t) = 1 - exp(-t/tau) (cos(t/tau) + sin(t/tau)), the heading filter a first-order one with
 // gain k = 1 - exp(-Ts/tau_mag) per magnetometer sample.
-#include <attitude/synthetic.hpp>
+#include <attitude/core/synthetic.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>

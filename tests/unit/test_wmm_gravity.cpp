@@ -3,10 +3,10 @@
 // reference context. The official WMM files and test values are used in tests/data/test_wmm.cpp.
 #include "support.hpp"
 
-#include <attitude/earth_reference.hpp>
-#include <attitude/error.hpp>
-#include <attitude/gravity.hpp>
-#include <attitude/wmm.hpp>
+#include <attitude/core/error.hpp>
+#include <attitude/sensors/earth_reference.hpp>
+#include <attitude/sensors/gravity.hpp>
+#include <attitude/sensors/wmm.hpp>
 
 #include <catch2/catch.hpp>
 

@@ -1,0 +1,14 @@
+# attitude_core: recordings, rotations, errors, metrics, synthetic data, case-insensitive paths.
+# Headers: include/attitude/core/. It may use only the areas it links below (CMake enforces the direction:
+# a header of an area it does not link is not on its include path).
+add_library(attitude_core STATIC
+  src/metrics.cpp
+  src/path_nocase.cpp
+  src/recording.cpp
+  src/rotation.cpp
+  src/stream.cpp
+  src/synthetic.cpp
+)
+target_include_directories(attitude_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(attitude_core PUBLIC attitude_abi Eigen3::Eigen PRIVATE attitude_warnings )

@@ -1,0 +1,48 @@
+// A recording as filters and metrics see it: one stream of samples on a common clock, the ground truth
+// aligned to those samples, and the mask of samples that are scored.
+#pragma once
+
+#include <attitude/core/rotation.hpp>
+#include <attitude/plugin.h>
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace attitude {
+
+struct Recording {
+  std::string name;    // e.g. "01_undisturbed_slow_rotation_A"
+  std::string source;  // the file it was read from
+  double rate_hz = 0;  // nominal sample rate (0 if irregular)
+  std::vector<att_sample> samples;   // strictly increasing t_ns, ready for att_filter.update_batch
+  std::vector<Quat> truth;           // q_world_from_body per sample; NaN components where unknown
+  std::vector<uint8_t> score_mask;   // 1 = sample is scored (e.g. BROAD's movement phases)
+  std::map<std::string, std::string> info;  // dataset, license, citation, groups, ...
+  std::vector<std::string> warnings;        // what the reader or pipeline repaired or dropped, with counts
+
+  // Reference vectors of the frame the filters run in (e.g. magnetic-north ENU from the WMM); when set,
+  // they are given to every filter at initialize() (ATT_I_MAG_REF | ATT_I_GRAVITY).
+  bool has_reference = false;
+  Vec3 mag_ref{0.0, 0.0, 0.0};  // uT, world frame of the filters
+  double gravity = 0.0;         // m/s^2
+  // Applied on the left of every estimate before it is scored or written (the filters' world frame ->
+  // the ground truth's, e.g. magnetic -> true north). Identity for BROAD.
+  Quat output_rotation = Quat::Identity();
+
+  std::size_t size() const { return samples.size(); }
+  bool has_truth() const { return !truth.empty(); }
+};
+
+// A zero-initialised sample of the current ABI size with the given time.
+att_sample make_sample(int64_t t_ns);
+// A zeroed att_output of the current ABI size.
+att_output make_output();
+// An att_init_info of the current ABI size with nothing flagged.
+att_init_info make_init_info();
+
+// Checks the invariants above (sizes agree, times strictly increase); throws Error naming `name`.
+void check_recording(const Recording &r);
+
+}  // namespace attitude

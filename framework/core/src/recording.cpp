@@ -1,0 +1,46 @@
+#include <attitude/core/error.hpp>
+#include <attitude/core/recording.hpp>
+
+#include <cstring>
+
+namespace attitude {
+
+att_sample make_sample(int64_t t_ns) {
+  att_sample s;
+  std::memset(&s, 0, sizeof s);
+  s.hdr.type = ATT_T_SAMPLE;
+  s.hdr.size = sizeof(att_sample);
+  s.t_ns = t_ns;
+  return s;
+}
+
+void check_recording(const Recording &r) {
+  const std::size_t n = r.samples.size();
+  if (!r.truth.empty() && r.truth.size() != n)
+    throw Error(r.name + ": " + std::to_string(r.truth.size()) + " ground-truth rows for " + std::to_string(n) +
+                " samples");
+  if (!r.score_mask.empty() && r.score_mask.size() != n)
+    throw Error(r.name + ": score mask of " + std::to_string(r.score_mask.size()) + " for " + std::to_string(n) +
+                " samples");
+  for (std::size_t i = 1; i < n; ++i)
+    if (r.samples[i].t_ns <= r.samples[i - 1].t_ns)
+      throw Error(r.name + ": sample " + std::to_string(i) + ": time does not increase");
+}
+
+att_output make_output() {
+  att_output o;
+  std::memset(&o, 0, sizeof o);
+  o.hdr.type = ATT_T_OUTPUT;
+  o.hdr.size = sizeof o;
+  return o;
+}
+
+att_init_info make_init_info() {
+  att_init_info i;
+  std::memset(&i, 0, sizeof i);
+  i.hdr.type = ATT_T_INIT_INFO;
+  i.hdr.size = sizeof i;
+  return i;
+}
+
+}  // namespace attitude

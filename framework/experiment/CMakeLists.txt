@@ -1,0 +1,10 @@
+# attitude_experiment: YAML graphs and what a run produced (run.json, tables).
+# Headers: include/attitude/experiment/. It may use only the areas it links below (CMake enforces the direction:
+# a header of an area it does not link is not on its include path).
+add_library(attitude_experiment STATIC
+  src/graph.cpp
+  src/results.cpp
+)
+target_include_directories(attitude_experiment PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(attitude_experiment PUBLIC attitude_core attitude_io attitude_sensors attitude_smartphone attitude_hosting PRIVATE attitude_warnings yaml-cpp)

@@ -1,0 +1,84 @@
+// What a run produced, and the tables made from it.
+//
+// A run (or one shard of it) writes <output>/run.json: the experiment, the graph it came from (path and a
+// hash of its text), the shard, every recording with its properties and data statistics, and every job
+// with its parameters, status, time and scores. The table sinks are computed from that alone, so
+// `attitude merge` can rebuild exactly the tables of an unsharded run from the shards' run.json files.
+#pragma once
+
+#include <attitude/core/metrics.hpp>
+
+#include <cstdint>
+#include <cstdio>
+#include <map>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace attitude {
+
+struct Graph;
+
+struct RecordingSummary {
+  std::string name;
+  std::string input;  // the graph input it came from
+  std::map<std::string, std::string> info;
+  RecordingStats stats;
+  bool ok = true;
+  std::string error;
+  std::size_t samples = 0;  // of the recording as read (not part of run.json)
+};
+
+// One (filter, parameter set, recording) job and its outcome.
+struct JobResult {
+  std::size_t index = 0;          // in the whole run's job list (the same in every shard)
+  std::size_t filter_index = 0;   // into Graph::filters
+  std::string filter_label;       // "madgwick" or "madgwick[beta=0.1]"
+  std::vector<std::pair<std::string, std::string>> param_labels;  // swept parameters of this set
+  std::size_t param_set = 0;      // index of the parameter combination within its filter
+  std::size_t recording_index = 0;
+  std::string recording;
+  bool ok = false;
+  std::string error;
+  Scores scores;
+  Scores scores_offset_removed;   // scored after removing the job's mean earth-frame error
+  double seconds = 0;             // wall time of the filter run alone
+  std::size_t samples = 0;
+};
+
+struct RunSummary {
+  std::string experiment;
+  std::string graph_path;
+  std::string graph_hash;     // FNV-1a of the graph file's text (with its bases)
+  std::size_t shard = 0, shards = 1;
+  std::size_t jobs_total = 0; // jobs of the whole run, all shards together
+  std::vector<RecordingSummary> recordings;
+  std::vector<JobResult> jobs;        // this run's jobs, by index
+  std::vector<std::string> problems;  // everything that failed, one line each
+  std::vector<std::string> files;     // output files written
+  bool interrupted = false;           // some jobs did not run (their error says so)
+  bool ok() const { return problems.empty(); }
+};
+
+std::string run_to_json(const RunSummary &s);
+// Reads a run.json; throws Error naming the file and what is wrong.
+RunSummary read_run_json(const std::string &path);
+
+// One job as JSON (with the files it wrote), and back: how an isolated job reports to the runner.
+std::string job_to_json(const JobResult &j, const std::vector<std::string> &files);
+JobResult job_from_json(const std::string &text, std::vector<std::string> &files);
+
+// Combines shards of one run: same experiment and graph hash, the same shard count, each shard exactly
+// once, no job twice, every job present. Throws Error with a clear message otherwise.
+RunSummary merge_runs(const std::vector<RunSummary> &shards, const std::vector<std::string> &names);
+
+// Every table sink of the graph, printed to `out` (when the sink prints) and written under out_dir as
+// <out>.csv, <out>.md and <out>.json. Appends the files to s.files and write failures to s.problems.
+void write_tables(const Graph &g, RunSummary &s, const std::string &out_dir,
+                  const std::function<void(const std::string &)> &print = {});
+
+// JSON string quoting.
+std::string json_quote(const std::string &s);
+
+}  // namespace attitude

@@ -1,0 +1,165 @@
+#include <attitude/core/error.hpp>
+#include <attitude/hosting/gate.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+
+namespace attitude {
+namespace {
+
+double norm(const att_vec3 &v) { return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z); }
+
+struct Entry {
+  std::size_t index;                // the sample
+  std::vector<unsigned char> state; // before or after its update, as GateOptions::buffer says
+};
+
+std::string where(const std::vector<att_sample> &samples, std::size_t i) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "sample %zu (t = %.6f s)", i, static_cast<double>(samples[i].t_ns) * 1e-9);
+  return buf;
+}
+
+bool unit(const att_output &o) {
+  if (!(o.valid & ATT_O_ATTITUDE)) return true;
+  const double n = std::sqrt(o.q.w * o.q.w + o.q.x * o.q.x + o.q.y * o.q.y + o.q.z * o.q.z);
+  return std::isfinite(n) && std::fabs(n - 1.0) <= 1e-6;
+}
+
+}  // namespace
+
+FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sample> &samples,
+                                    std::vector<att_output> &outputs, const GateOptions &opt) {
+  FilterInstance::RunStatus st;
+  outputs.assign(samples.size(), make_output());
+  att_filter *raw = f.raw();
+  const att_ext_state *ext = nullptr;
+  if (opt.replay) {
+    ext = static_cast<const att_ext_state *>(raw->get_extension(raw, ATT_EXT_STATE));
+    if (!ext || ext->size < sizeof(att_ext_state) || !ext->state_size || !ext->save || !ext->load) {
+      st.ok = false;
+      st.message = std::string(f.desc().id) + ": cannot save its state (no \"" ATT_EXT_STATE "\" extension): the "
+                   "replay of the magnetometer gate needs it";
+      return st;
+    }
+  }
+  auto fail = [&](std::size_t i, att_result r, const std::string &what) {
+    st.ok = false;
+    st.processed = i;
+    st.message = std::string(f.desc().id) + ": " + where(samples, i) + ": " + what +
+                 (r < 0 ? std::string(": ") + result_name(r) + ": " + f.last_error() : std::string());
+    return st;
+  };
+  auto save = [&](std::vector<unsigned char> &blob) -> att_result {
+    blob.resize(ext->state_size(raw));
+    uint64_t written = 0;
+    return ext->save(raw, blob.data(), blob.size(), &written);
+  };
+  // Current values of the replay parameters, to restore after each replay.
+  std::vector<std::vector<double>> normal;
+  for (const auto &[key, v] : opt.replay_params) normal.push_back(f.get_param(key));
+
+  double reference = opt.reference_norm_uT;
+  // repeat_oldest: every replay applies the oldest buffered sample once more; at the ABI time must
+  // increase, so from then on the filter's clock runs ahead by that sample's period (outputs keep the
+  // recording's times).
+  int64_t shift_ns = 0;
+  double since = opt.wait_s;  // time since the last detection; starts expired
+  bool prev_use = true;
+  bool initialised = false;  // the filter has output an attitude
+  constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t last_replayed = kNone;  // the last sample the replay of this step applied
+  std::deque<Entry> buffer;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    att_sample s = samples[i];
+    const bool has_mag = (s.valid & ATT_S_MAG) != 0;
+    if (has_mag && !(reference > 0)) reference = norm(s.mag);
+    const double dt = i ? static_cast<double>(samples[i].t_ns - samples[i - 1].t_ns) * 1e-9 : 0.0;
+    bool use = true;
+    if (has_mag) {
+      const bool detected = !(std::fabs(norm(s.mag) - reference) < opt.threshold_uT);
+      since = detected ? 0.0 : since + dt;
+      use = !detected && (!opt.wait || since >= opt.wait_s);
+    }
+    if (opt.replay && prev_use && !use && !buffer.empty()) {
+      // Perturbation onset: back to the oldest buffered state, replay without the magnetometer.
+      const Entry &oldest = buffer.front();
+      att_result r = ext->load(raw, oldest.state.data(), oldest.state.size());
+      if (r < 0) return fail(i, r, "restoring the state for the replay");
+      for (std::size_t k = 0; k < opt.replay_params.size(); ++k) f.set_param(opt.replay_params[k].first, opt.replay_params[k].second);
+      // With states kept after each update the restored state already includes the oldest sample; the
+      // replay continues from the next one (time must increase at the ABI, so a sample cannot be applied
+      // twice as the authors' EKF variant does).
+      const bool skip_oldest = opt.buffer == GateOptions::Buffer::kAfter && !opt.repeat_oldest;
+      if (opt.buffer == GateOptions::Buffer::kAfter && opt.repeat_oldest && buffer.front().index > 0)
+        shift_ns += samples[buffer.front().index].t_ns - samples[buffer.front().index - 1].t_ns;
+      for (std::size_t b = skip_oldest ? 1 : 0; b < buffer.size(); ++b) {
+        const Entry &e = buffer[b];
+        last_replayed = e.index;
+        att_sample past = samples[e.index];
+        past.t_ns += shift_ns;
+        past.valid &= ~static_cast<uint32_t>(ATT_S_MAG);
+        // The buffer keeps each sample's state as it was first computed: a replay does not rewrite it (as the
+        // authors' FIFO; rewriting it with the replayed states moves two of the 84 development recordings by
+        // 0.25-0.54° when a second perturbation starts within replay_s of a replay).
+        att_output scratch = make_output();
+        r = raw->update(raw, &past, &scratch);
+        if (r < 0) return fail(e.index, r, "replay");
+      }
+      for (std::size_t k = 0; k < opt.replay_params.size(); ++k) f.set_param(opt.replay_params[k].first, normal[k]);
+    }
+    const bool replayed_now = opt.replay && prev_use && !use && last_replayed != kNone;
+    prev_use = use;
+    if (replayed_now && opt.replay_overwrites_current) {
+      // The authors' EKF variant: its replay loop leaves the last replayed sample's data in the variables the
+      // current step then uses, so the current step applies that sample's gyro, accelerometer and
+      // magnetometer (at the current time).
+      const att_sample &last = samples[last_replayed];
+      s.gyro = last.gyro;
+      s.accel = last.accel;
+      s.mag = last.mag;
+      s.valid = (s.valid & ~static_cast<uint32_t>(ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG)) |
+                (last.valid & static_cast<uint32_t>(ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG));
+    }
+    last_replayed = kNone;
+    s.t_ns += shift_ns;
+    if (!use) s.valid &= ~static_cast<uint32_t>(ATT_S_MAG);
+    Entry e{i, {}};
+    if (opt.replay && opt.buffer == GateOptions::Buffer::kBefore) {
+      const att_result r = save(e.state);
+      if (r < 0) return fail(i, r, "saving the state");
+    }
+    const att_result r = raw->update(raw, &s, &outputs[i]);
+    if (r < 0) return fail(i, r, "update");
+    outputs[i].t_ns = samples[i].t_ns;
+    if (!unit(outputs[i])) {
+      outputs[i].valid = 0;
+      return fail(i, ATT_OK, "non-finite or non-unit attitude");
+    }
+    if (!use && has_mag) outputs[i].status |= ATT_ST_MAG_REJECTED;
+    // The sample on which the filter took its first attitude is its initialisation, not an update (the
+    // authors' code initialises from the first sample and buffers updates only): it never enters the
+    // buffer, so a replay never restores an uninitialised state nor applies the first sample again at its
+    // own time.
+    const bool initialised_before = initialised;
+    initialised = initialised || (outputs[i].valid & ATT_O_ATTITUDE) != 0;
+    if (opt.replay && initialised_before) {
+      if (opt.buffer == GateOptions::Buffer::kAfter) {
+        const att_result rs = save(e.state);
+        if (rs < 0) return fail(i, rs, "saving the state");
+      }
+      // Keep the samples younger than replay_s (the current one has age 0): replay_s f samples on a grid at
+      // f Hz. (An entry of age exactly replay_s leaves: with it, the 2 Hz benchmark's gated EKF agrees with the
+      // reference on 23 of the 84 development recordings instead of 29, and its mean moves 0.6° further off.)
+      buffer.push_back(std::move(e));
+      while (!buffer.empty() &&
+             static_cast<double>(samples[i].t_ns - samples[buffer.front().index].t_ns) * 1e-9 >= opt.replay_s - 1e-9)
+        buffer.pop_front();
+    }
+  }
+  st.processed = samples.size();
+  return st;
+}
+
+}  // namespace attitude

@@ -1,0 +1,176 @@
+#include <attitude/core/error.hpp>
+#include <attitude/io/broad.hpp>
+#include <attitude/io/mat_file.hpp>
+#include <attitude/io/text_reader.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace attitude {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char *kCitation =
+    "D. Laidig, M. Caruso, A. Cereatti, T. Seel, \"BROAD - A Benchmark for Robust Inertial Orientation "
+    "Estimation\", Data 6(7), 72, 2021, https://doi.org/10.3390/data6070072";
+
+void check_rate(double rate, const std::string &what) {
+  if (!std::isfinite(rate) || rate <= 0.0 || rate > 1e6)
+    throw Error(what + ": sampling rate " + std::to_string(rate) + " Hz, expected a finite value in (0, 1e6]");
+}
+
+int64_t sample_time_ns(std::size_t i, double rate) {
+  return static_cast<int64_t>(std::llround(static_cast<double>(i) * 1e9 / rate));
+}
+
+void set_info(Recording &r) {
+  r.info["dataset"] = "BROAD";
+  r.info["license"] = "CC-BY-4.0";
+  r.info["citation"] = kCitation;
+}
+
+void check_finite_row(const double *v, std::size_t n, const std::string &what, std::size_t row) {
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(v[k]))
+      throw Error(what + ": row " + std::to_string(row + 1) + ": non-finite value (IMU data must be finite)");
+}
+
+}  // namespace
+
+Recording read_broad_mat(const std::string &path) {
+  const MatFile f(path);
+  const MatMatrix gyr = f.matrix("imu_gyr", 3), acc = f.matrix("imu_acc", 3), mag = f.matrix("imu_mag", 3);
+  const MatMatrix quat = f.matrix("opt_quat", 4);
+  const MatMatrix move = f.matrix("movement");
+  const double rate = f.scalar("sampling_rate");
+  check_rate(rate, path + ": variable 'sampling_rate'");
+  const std::size_t n = gyr.rows;
+  auto same_rows = [&](const MatMatrix &m, const char *name) {
+    if (m.rows != n)
+      throw Error(path + ": variable '" + name + "': " + std::to_string(m.rows) + " rows, expected " +
+                  std::to_string(n) + " (as imu_gyr)");
+  };
+  same_rows(acc, "imu_acc");
+  same_rows(mag, "imu_mag");
+  same_rows(quat, "opt_quat");
+  if (move.rows * move.cols != n)
+    throw Error(path + ": variable 'movement': " + std::to_string(move.rows * move.cols) + " values, expected " +
+                std::to_string(n));
+  if (n < 2) throw Error(path + ": variable 'imu_gyr': " + std::to_string(n) + " rows, expected at least 2");
+
+  Recording r;
+  r.name = fs::path(path).stem().string();
+  r.source = path;
+  r.rate_hz = rate;
+  set_info(r);
+  r.samples.reserve(n);
+  r.truth.reserve(n);
+  r.score_mask.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    att_sample s = make_sample(sample_time_ns(i, rate));
+    s.valid = ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG;
+    s.gyro = {gyr(i, 0), gyr(i, 1), gyr(i, 2)};
+    s.accel = {acc(i, 0), acc(i, 1), acc(i, 2)};
+    s.mag = {mag(i, 0), mag(i, 1), mag(i, 2)};
+    const double row[9] = {s.gyro.x, s.gyro.y, s.gyro.z, s.accel.x, s.accel.y, s.accel.z, s.mag.x, s.mag.y, s.mag.z};
+    check_finite_row(row, 9, path + ": variables 'imu_gyr', 'imu_acc', 'imu_mag'", i);
+    r.samples.push_back(s);
+    const Quat q(quat(i, 0), quat(i, 1), quat(i, 2), quat(i, 3));
+    r.truth.push_back(is_finite(q) && q.norm() > 0.5 ? q.normalized() : nan_quat());
+    const double mv = move.data[i];
+    if (!(mv == 0.0 || mv == 1.0))
+      throw Error(path + ": variable 'movement': value " + std::to_string(mv) + " at row " + std::to_string(i + 1) +
+                  ", expected 0 or 1");
+    r.score_mask.push_back(mv != 0.0 ? 1 : 0);
+  }
+  check_recording(r);
+  return r;
+}
+
+Recording read_broad_csv(const std::string &path) {
+  TextTableOptions opt;
+  opt.delimiter = ',';
+  opt.header = true;
+  opt.min_cols = 14;
+  const TextTable t = read_text_table(path, opt);
+  static const char *kCols[] = {"t", "gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz", "qw", "qx", "qy", "qz"};
+  if (t.header.size() != 14) throw Error(path + ":1: header has " + std::to_string(t.header.size()) + " columns, expected 14");
+  for (std::size_t c = 0; c < 14; ++c)
+    if (t.header[c] != kCols[c])
+      throw Error(path + ":1: column " + std::to_string(c + 1) + " is '" + t.header[c] + "', expected '" + kCols[c] + "'");
+  const std::size_t n = t.rows();
+  if (n < 2) throw Error(path + ": " + std::to_string(n) + " data rows, expected at least 2");
+
+  // Sidecar: <stem>.meta.json beside the CSV.
+  fs::path meta = fs::path(path);
+  meta.replace_extension(".meta.json");
+  YAML::Node m;
+  try {
+    m = YAML::LoadFile(meta.string());
+  } catch (const YAML::BadFile &) {
+    throw Error(meta.string() + ": cannot read (the CSV's sidecar with sampling_rate_hz and movement intervals)");
+  } catch (const YAML::Exception &e) {
+    throw Error(meta.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  double rate = 0;
+  try {
+    rate = m["sampling_rate_hz"].as<double>();
+  } catch (const YAML::Exception &) {
+    throw Error(meta.string() + ": field 'sampling_rate_hz': missing or not a number");
+  }
+  check_rate(rate, meta.string() + ": field 'sampling_rate_hz'");
+
+  Recording r;
+  r.name = fs::path(path).stem().string();
+  r.source = path;
+  r.rate_hz = rate;
+  set_info(r);
+  r.score_mask.assign(n, 0);
+  const YAML::Node iv = m["movement_intervals_samples_half_open"];
+  if (!iv || !iv.IsSequence()) throw Error(meta.string() + ": field 'movement_intervals_samples_half_open': missing or not a list");
+  for (const auto &pair : iv) {
+    if (!pair.IsSequence() || pair.size() != 2)
+      throw Error(meta.string() + ": field 'movement_intervals_samples_half_open': expected [start, end) pairs");
+    long long a = 0, b = 0;
+    try {
+      a = pair[0].as<long long>();
+      b = pair[1].as<long long>();
+    } catch (const YAML::Exception &) {
+      throw Error(meta.string() + ":" + std::to_string(pair.Mark().line + 1) +
+                  ": field 'movement_intervals_samples_half_open': expected integer sample indices");
+    }
+    if (a < 0 || b < a || static_cast<std::size_t>(b) > n)
+      throw Error(meta.string() + ": movement interval [" + std::to_string(a) + ", " + std::to_string(b) +
+                  ") outside the " + std::to_string(n) + " samples");
+    for (long long i = a; i < b; ++i) r.score_mask[static_cast<std::size_t>(i)] = 1;
+  }
+  r.samples.reserve(n);
+  r.truth.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    att_sample s = make_sample(sample_time_ns(i, rate));
+    s.valid = ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG;
+    s.gyro = {t.at(i, 1), t.at(i, 2), t.at(i, 3)};
+    s.accel = {t.at(i, 4), t.at(i, 5), t.at(i, 6)};
+    s.mag = {t.at(i, 7), t.at(i, 8), t.at(i, 9)};
+    for (std::size_t c = 1; c <= 9; ++c)
+      if (!std::isfinite(t.at(i, c)))
+        throw Error(path + ":" + std::to_string(t.lines[i]) + ": column '" + kCols[c] + "' is not finite");
+    r.samples.push_back(s);
+    const Quat q(t.at(i, 10), t.at(i, 11), t.at(i, 12), t.at(i, 13));
+    r.truth.push_back(is_finite(q) && q.norm() > 0.5 ? q.normalized() : nan_quat());
+  }
+  check_recording(r);
+  return r;
+}
+
+Recording read_broad(const std::string &path) {
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".mat") return read_broad_mat(path);
+  if (ext == ".csv") return read_broad_csv(path);
+  throw Error(path + ": unknown BROAD file type '" + ext + "', expected .mat or .csv");
+}
+
+}  // namespace attitude

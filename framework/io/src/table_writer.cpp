@@ -1,0 +1,140 @@
+#include <attitude/core/error.hpp>
+#include <attitude/io/table_writer.hpp>
+
+#include <atomic>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+namespace attitude {
+
+std::string fmt(double v, int decimals) {
+  if (std::isnan(v)) return "nan";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string csv_quote(const std::string &s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"') o += '"';
+    o += c;
+  }
+  return o + "\"";
+}
+
+std::string Table::to_text() const {
+  std::vector<std::size_t> w(columns.size());
+  for (std::size_t c = 0; c < columns.size(); ++c) w[c] = columns[c].size();
+  for (const auto &r : rows)
+    for (std::size_t c = 0; c < r.size() && c < w.size(); ++c) w[c] = std::max(w[c], r[c].size());
+  auto line = [&](const std::vector<std::string> &cells) {
+    std::string s;
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const std::string &v = c < cells.size() ? cells[c] : std::string();
+      const bool right = c < numeric.size() && numeric[c];
+      const std::string pad(w[c] - std::min(w[c], v.size()), ' ');
+      s += (c ? "  " : "") + (right ? pad + v : v + (c + 1 < columns.size() ? pad : std::string()));
+    }
+    return s + "\n";
+  };
+  std::string out;
+  if (!title.empty()) out += title + "\n";
+  out += line(columns);
+  std::size_t total = 0;
+  for (std::size_t c = 0; c < w.size(); ++c) total += w[c] + (c ? 2 : 0);
+  out += std::string(total, '-') + "\n";
+  for (const auto &r : rows) out += line(r);
+  return out;
+}
+
+std::string Table::to_csv() const {
+  std::string out;
+  for (std::size_t c = 0; c < columns.size(); ++c) out += (c ? "," : "") + csv_quote(columns[c]);
+  out += "\n";
+  for (const auto &r : rows) {
+    for (std::size_t c = 0; c < columns.size(); ++c) out += (c ? "," : "") + csv_quote(c < r.size() ? r[c] : "");
+    out += "\n";
+  }
+  return out;
+}
+
+std::string Table::to_markdown() const {
+  auto esc = [](const std::string &s) {
+    std::string o;
+    for (char c : s) o += (c == '|') ? std::string("\\|") : std::string(1, c);
+    return o;
+  };
+  std::string out;
+  if (!title.empty()) out += "**" + esc(title) + "**\n\n";
+  out += "|";
+  for (const auto &c : columns) out += " " + esc(c) + " |";
+  out += "\n|";
+  for (std::size_t c = 0; c < columns.size(); ++c) out += (c < numeric.size() && numeric[c]) ? "---:|" : "---|";
+  out += "\n";
+  for (const auto &r : rows) {
+    out += "|";
+    for (std::size_t c = 0; c < columns.size(); ++c) out += " " + esc(c < r.size() ? r[c] : "") + " |";
+    out += "\n";
+  }
+  return out;
+}
+
+std::string Table::to_json() const {
+  auto quote = [](const std::string &c) {
+    std::string o = "\"";
+    for (char ch : c) {
+      if (ch == '"' || ch == '\\') o += '\\';
+      if (static_cast<unsigned char>(ch) >= 0x20) o += ch;
+    }
+    return o + "\"";
+  };
+  auto cell = [&](const std::string &c) {
+    char *end = nullptr;
+    const double v = std::strtod(c.c_str(), &end);
+    return (!c.empty() && end == c.c_str() + c.size() && std::isfinite(v)) ? c : quote(c);
+  };
+  std::string o = "{\"title\": " + quote(title) + ", \"columns\": [";
+  for (std::size_t c = 0; c < columns.size(); ++c) o += (c ? ", " : "") + quote(columns[c]);
+  o += "], \"rows\": [";
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    o += r ? ",\n  [" : "\n  [";
+    for (std::size_t c = 0; c < columns.size(); ++c) o += (c ? ", " : "") + cell(c < rows[r].size() ? rows[r][c] : "");
+    o += "]";
+  }
+  return o + "\n]}\n";
+}
+
+void write_file_atomic(const std::string &path, const std::string &content) {
+  namespace fs = std::filesystem;
+  static std::atomic<unsigned long> counter{0};
+  const fs::path p(path);
+  std::error_code ec;
+  if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
+  if (ec) throw Error(path + ": cannot create folder " + p.parent_path().string() + ": " + ec.message());
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
+  {
+    std::FILE *f = std::fopen(tmp.c_str(), "wb");
+    if (!f) throw Error(path + ": cannot write (" + std::strerror(errno) + ")");
+    const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
+    const bool closed = std::fclose(f) == 0;
+    if (!ok || !closed) {
+      std::remove(tmp.c_str());
+      throw Error(path + ": write failed (disk full?)");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    std::remove(tmp.c_str());
+    throw Error(path + ": cannot rename the finished file into place (" + std::strerror(e) + ")");
+  }
+}
+
+}  // namespace attitude

@@ -1,0 +1,264 @@
+// The report's inputs: a results folder's run.json, its table .json files and its series CSV files.
+#include <sys/stat.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <attitude/core/error.hpp>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <tuple>
+
+#include "report_internal.hpp"
+
+namespace attitude::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+// FNV-1a, as the runner hashes the graph's text into run.json.
+std::string fnv1a(const std::string &s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string read_whole(const std::string &path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw Error(path + ": cannot read: " + std::strerror(errno));
+  std::ostringstream o;
+  o << f.rdbuf();
+  if (f.bad()) throw Error(path + ": read error");
+  return o.str();
+}
+
+std::vector<std::string> split(const std::string &line, char sep) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t p = line.find(sep, start);
+    out.push_back(line.substr(start, p == std::string::npos ? std::string::npos : p - start));
+    if (p == std::string::npos) break;
+    start = p + 1;
+  }
+  return out;
+}
+
+bool parse_number(const std::string &s, double &v) {
+  if (s.empty()) return false;
+  char *end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size();
+}
+
+std::string modification_time(const std::string &path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return {};
+  std::tm tm{};
+  const std::time_t t = st.st_mtime;
+  gmtime_r(&t, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
+// Table files in display order: the filters' scores first, then the others (recording statistics); by
+// name, a "<x>-sweep" table right after "<x>".
+bool table_before(const TableFile &a, const TableFile &b) {
+  auto key = [](const TableFile &t) {
+    const std::string &n = t.name, suffix = "-sweep";
+    const int scores = !t.columns.empty() && t.columns[0] == "filter" ? 0 : 1;
+    if (n.size() > suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return std::make_tuple(scores, n.substr(0, n.size() - suffix.size()), 1);
+    return std::make_tuple(scores, n, 0);
+  };
+  return key(a) < key(b);
+}
+
+}  // namespace
+
+std::string safe_name(std::string s) {
+  for (char &c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' || c == '=' || c == ','))
+      c = '_';
+  return s;
+}
+
+const std::vector<double> *Series::column(const std::string &name) const {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return &values[i];
+  return nullptr;
+}
+
+Series read_series(const std::string &path) {
+  const std::string text = read_whole(path);
+  Series s;
+  s.path = path;
+  std::size_t pos = 0, line_no = 0;
+  std::vector<std::string> header;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::vector<std::string> f = split(line, ',');
+    if (header.empty()) {
+      header = f;
+      if (header.size() < 3 || header[0] != "t" || header[1] != "scored")
+        throw Error(path + ":" + std::to_string(line_no) +
+                    ": not a series file (header t,scored,... expected, found '" + line.substr(0, 60) + "')");
+      s.names.assign(header.begin() + 2, header.end());
+      s.values.resize(s.names.size());
+      continue;
+    }
+    if (f.size() != header.size())
+      throw Error(path + ":" + std::to_string(line_no) + ": " + std::to_string(f.size()) + " fields, expected " +
+                  std::to_string(header.size()));
+    double t = 0, sc = 0;
+    if (!parse_number(f[0], t) || !std::isfinite(t))
+      throw Error(path + ":" + std::to_string(line_no) + ": t: '" + f[0] + "' is not a finite number");
+    if (!parse_number(f[1], sc) || (sc != 0 && sc != 1))
+      throw Error(path + ":" + std::to_string(line_no) + ": scored: '" + f[1] + "' is not 0 or 1");
+    if (!s.t.empty() && t < s.t.back())
+      throw Error(path + ":" + std::to_string(line_no) + ": t goes backwards (" + f[0] + " after " +
+                  std::to_string(s.t.back()) + ")");
+    s.t.push_back(t);
+    s.scored.push_back(sc != 0 ? 1 : 0);
+    for (std::size_t c = 2; c < f.size(); ++c) {
+      double v = 0;
+      if (!parse_number(f[c], v))
+        throw Error(path + ":" + std::to_string(line_no) + ": " + header[c] + ": '" + f[c] + "' is not a number");
+      s.values[c - 2].push_back(v);
+    }
+  }
+  if (header.empty()) throw Error(path + ": empty (a series file needs a header t,scored,...)");
+  return s;
+}
+
+bool read_table(const std::string &path, TableFile &t) {
+  YAML::Node n;
+  try {
+    n = YAML::LoadFile(path);
+  } catch (const YAML::BadFile &) {
+    throw Error(path + ": cannot read");
+  } catch (const YAML::Exception &e) {
+    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": not valid JSON: " + e.msg);
+  }
+  if (!n.IsMap() || !n["columns"] || !n["rows"]) return false;
+  try {
+    t.path = path;
+    if (n["title"]) t.title = n["title"].as<std::string>();
+    if (!n["columns"].IsSequence()) throw Error(path + ": \"columns\" is not a list");
+    for (const auto &c : n["columns"]) {
+      if (!c.IsScalar()) throw Error(path + ": a column name is not a string");
+      t.columns.push_back(c.as<std::string>());
+    }
+    if (t.columns.empty()) throw Error(path + ": the table has no columns");
+    if (!n["rows"].IsSequence()) throw Error(path + ": \"rows\" is not a list");
+    std::size_t k = 0;
+    for (const auto &r : n["rows"]) {
+      ++k;
+      if (!r.IsSequence()) throw Error(path + ": row " + std::to_string(k) + " is not a list");
+      std::vector<std::string> row;
+      for (const auto &c : r) {
+        if (!c.IsScalar() && !c.IsNull())
+          throw Error(path + ": row " + std::to_string(k) + ": a cell is not a number or string");
+        row.push_back(c.IsNull() ? std::string() : c.as<std::string>());
+      }
+      if (row.size() != t.columns.size())
+        throw Error(path + ": row " + std::to_string(k) + " has " + std::to_string(row.size()) + " cells, the table " +
+                    std::to_string(t.columns.size()) + " columns");
+      t.rows.push_back(std::move(row));
+    }
+  } catch (const YAML::Exception &e) {
+    throw Error(path + ": malformed table: " + e.msg);
+  }
+  return true;
+}
+
+ReportData load_report_data(const std::string &dir, const ReportOptions &opt) {
+  ReportData d;
+  d.dir = dir;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw Error(dir + ": not a folder");
+  d.run_file = (fs::path(dir) / "run.json").string();
+  if (!fs::exists(d.run_file, ec))
+    throw Error(d.run_file + ": missing (not a results folder written by `attitude run`)");
+  d.run = read_run_json(d.run_file);
+  d.run_date = modification_time(d.run_file);
+  for (const auto &j : d.run.jobs)
+    if (std::find(d.filter_labels.begin(), d.filter_labels.end(), j.filter_label) == d.filter_labels.end())
+      d.filter_labels.push_back(j.filter_label);
+
+  // The graph: the caller's, else the file run.json names if it has not changed since.
+  if (opt.graph) {
+    d.graph = opt.graph;
+  } else {
+    try {
+      auto g = std::make_shared<Graph>(parse_graph(d.run.graph_path));
+      if (fnv1a(g->text) == d.run.graph_hash) {
+        d.owned_graph = g;
+        d.graph = g.get();
+      } else {
+        d.graph_note = "the graph file " + d.run.graph_path + " has changed since the run";
+      }
+    } catch (const std::exception &) {
+      d.graph_note = "the graph file " + d.run.graph_path + " could not be read from here";
+    }
+  }
+
+  // Tables: every .json file but run.json that holds {"columns", "rows"}.
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const fs::path &p = it->path();
+    if (!it->is_regular_file(ec) || p.extension() != ".json") continue;
+    if (p.filename().string().find(".tmp-") != std::string::npos) continue;  // another writer's temporary file
+    if (fs::equivalent(p, d.run_file, ec)) continue;
+    TableFile t;
+    if (!read_table(p.string(), t)) continue;
+    t.name = fs::relative(p, dir, ec).replace_extension().string();
+    d.tables.push_back(std::move(t));
+  }
+  std::sort(d.tables.begin(), d.tables.end(), table_before);
+
+  // Series files: <root>/<series dir>/<recording>/{recording,<filter>}.csv, in this folder or the others given.
+  std::string series_dir = opt.series_dir;
+  if (series_dir.empty() && d.graph)
+    for (const auto &s : d.graph->sinks)
+      if (s.type == "series") series_dir = s.dir;
+  if (series_dir.empty()) series_dir = "series";
+  std::vector<std::string> roots = {dir};
+  roots.insert(roots.end(), opt.series_roots.begin(), opt.series_roots.end());
+  auto find = [&](const std::string &rec, const std::string &file) -> std::string {
+    for (const auto &r : roots) {
+      const fs::path p = fs::path(r) / series_dir / safe_name(rec) / file;
+      if (fs::is_regular_file(p, ec)) return p.string();
+    }
+    return {};
+  };
+  for (std::size_t i = 0; i < d.run.recordings.size(); ++i) {
+    const RecordingSummary &r = d.run.recordings[i];
+    if (!r.ok) continue;
+    RecordingSeries rs;
+    rs.recording = i;
+    if (const std::string p = find(r.name, "recording.csv"); !p.empty())
+      rs.data = std::make_unique<Series>(read_series(p));
+    for (const auto &label : d.filter_labels)
+      if (const std::string p = find(r.name, safe_name(label) + ".csv"); !p.empty())
+        rs.filters.emplace_back(label, read_series(p));
+    if (rs.data || !rs.filters.empty()) d.series.push_back(std::move(rs));
+  }
+  return d;
+}
+
+}  // namespace attitude::report

@@ -1,0 +1,678 @@
+#include <attitude/core/error.hpp>
+#include <attitude/hosting/filter_instance.hpp>
+#include <attitude/hosting/gate.hpp>
+#include <attitude/hosting/isolate.hpp>
+#include <attitude/io/broad.hpp>
+#include <attitude/io/table_writer.hpp>
+#include <attitude/report/report.hpp>
+#include <attitude/runner/runner.hpp>
+#include <attitude/sensors/qsf.hpp>
+#include <attitude/smartphone/pipeline.hpp>
+
+#include <fnmatch.h>
+#include <glob.h>
+#include <unistd.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <map>
+#include <mutex>
+#include <thread>
+
+namespace attitude {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> glob_files(const std::string &pattern) {
+  std::vector<std::string> out;
+  glob_t g{};
+  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0) {
+    for (std::size_t i = 0; i < g.gl_pathc; ++i) {
+      std::error_code ec;
+      if (fs::is_regular_file(g.gl_pathv[i], ec)) out.emplace_back(g.gl_pathv[i]);
+    }
+  }
+  globfree(&g);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::string> expand(const std::vector<std::string> &patterns) {
+  std::vector<std::string> files;
+  for (const auto &p : patterns)
+    for (auto &f : glob_files(p))
+      if (std::find(files.begin(), files.end(), f) == files.end()) files.push_back(f);
+  return files;
+}
+
+// The parameter combinations of one filter spec: the cartesian product of every parameter's alternatives.
+struct ParamSet {
+  std::vector<std::pair<const att_param_desc *, std::vector<double>>> values;
+  std::vector<std::pair<std::string, std::string>> swept;  // key, label of the swept ones
+};
+
+std::vector<ParamSet> param_sets(const FilterSpec &f) {
+  std::vector<ParamSet> sets(1);
+  for (const auto &p : f.params) {
+    std::vector<ParamSet> next;
+    for (const auto &s : sets)
+      for (std::size_t a = 0; a < p.alternatives.size(); ++a) {
+        ParamSet n = s;
+        n.values.emplace_back(p.desc, p.alternatives[a]);
+        if (p.alternatives.size() > 1) n.swept.emplace_back(p.key, p.labels[a]);
+        next.push_back(std::move(n));
+      }
+    sets = std::move(next);
+  }
+  return sets;
+}
+
+std::string label(const FilterSpec &f, const ParamSet &s) {
+  if (s.swept.empty()) return f.name;
+  std::string l = f.name + "[";
+  for (std::size_t i = 0; i < s.swept.size(); ++i) l += (i ? "," : "") + s.swept[i].first + "=" + s.swept[i].second;
+  return l + "]";
+}
+
+// One recording to read: a file (broad) or a manifest entry (tyrex).
+struct InputItem {
+  const InputSpec *spec;
+  std::string path;     // broad
+  ManifestEntry entry;  // tyrex
+  std::string name() const { return spec->type == "tyrex" ? entry.recording : fs::path(path).stem().string(); }
+};
+
+struct Job {
+  std::size_t index, filter_index, param_set, item;
+  const ParamSet *params;
+  std::string label;
+};
+
+// The estimates in the ground truth's frame (output_rotation applied), NaN where there is none.
+std::vector<Quat> estimates(const Recording &r, const std::vector<att_output> &outs) {
+  std::vector<Quat> est(outs.size());
+  const bool rotate = !r.output_rotation.isApprox(Quat::Identity(), 0.0);
+  for (std::size_t i = 0; i < outs.size(); ++i) {
+    if (!(outs[i].valid & ATT_O_ATTITUDE)) {
+      est[i] = nan_quat();
+      continue;
+    }
+    est[i] = rotate ? (r.output_rotation * to_quat(outs[i].q)).normalized() : to_quat(outs[i].q);
+  }
+  return est;
+}
+
+std::string estimates_csv(const Recording &r, const std::vector<Quat> &est) {
+  std::string s = "t,qw,qx,qy,qz\n";
+  s.reserve(est.size() * 64);
+  char buf[192];
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    const double t = static_cast<double>(r.samples[i].t_ns) * 1e-9;
+    const Quat &q = est[i];
+    if (is_finite(q)) std::snprintf(buf, sizeof buf, "%.9f,%.12g,%.12g,%.12g,%.12g\n", t, q.w(), q.x(), q.y(), q.z());
+    else std::snprintf(buf, sizeof buf, "%.9f,nan,nan,nan,nan\n", t);
+    s += buf;
+  }
+  return s;
+}
+
+// Error series of one job (degrees): QAD, signed yaw/pitch/roll differences, BROAD's total/heading/
+// inclination; and whether the sample is scored.
+std::string series_csv(const Recording &r, const std::vector<Quat> &est, std::size_t every) {
+  std::string s = "t,scored,qad,yaw,pitch,roll,total,heading,inclination\n";
+  constexpr double deg = 180.0 / M_PI;
+  char buf[256];
+  for (std::size_t i = 0; i < est.size(); i += every) {
+    const double t = static_cast<double>(r.samples[i].t_ns) * 1e-9;
+    const bool scored = r.score_mask.empty() || r.score_mask[i];
+    if (!is_finite(est[i]) || !r.has_truth() || !is_finite(r.truth[i])) {
+      std::snprintf(buf, sizeof buf, "%.6f,%d,nan,nan,nan,nan,nan,nan,nan\n", t, scored ? 1 : 0);
+    } else {
+      const Euler e = euler_zyx(est[i]), g = euler_zyx(r.truth[i]);
+      const BroadError b = broad_error(est[i], r.truth[i]);
+      std::snprintf(buf, sizeof buf, "%.6f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", t, scored ? 1 : 0,
+                    qad(est[i], r.truth[i]) * deg, wrap_pi(e.yaw - g.yaw) * deg, wrap_pi(e.pitch - g.pitch) * deg,
+                    wrap_pi(e.roll - g.roll) * deg, b.total * deg, b.heading * deg, b.inclination * deg);
+    }
+    s += buf;
+  }
+  return s;
+}
+
+// The recording's own data over time: norms of the accelerometer and magnetometer.
+std::string recording_series_csv(const Recording &r, std::size_t every) {
+  std::string s = "t,scored,acc_norm,mag_norm\n";
+  char buf[160];
+  for (std::size_t i = 0; i < r.size(); i += every) {
+    const att_sample &x = r.samples[i];
+    const double a = (x.valid & ATT_S_ACCEL) ? to_vec(x.accel).norm() : std::nan("");
+    const double m = (x.valid & ATT_S_MAG) ? to_vec(x.mag).norm() : std::nan("");
+    std::snprintf(buf, sizeof buf, "%.6f,%d,%.6g,%.6g\n", static_cast<double>(x.t_ns) * 1e-9,
+                  (r.score_mask.empty() || r.score_mask[i]) ? 1 : 0, a, m);
+    s += buf;
+  }
+  return s;
+}
+
+bool selected(const SinkSpec &s, const std::string &recording) {
+  if (s.recordings.empty()) return true;
+  for (const auto &p : s.recordings)
+    if (::fnmatch(p.c_str(), recording.c_str(), 0) == 0) return true;
+  return false;
+}
+
+std::string safe_name(std::string s) {
+  for (char &c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' || c == '=' || c == ',')) c = '_';
+  return s;
+}
+
+// Progress messages, one per finished job, through the run's log.
+class Progress {
+ public:
+  Progress(std::size_t total, const RunLog &log) : total_(total), log_(log), start_(clock::now()) {}
+  void step() {
+    const std::size_t d = ++done_;
+    if (!log_) return;
+    std::lock_guard<std::mutex> lock(m_);
+    const double el = std::chrono::duration<double>(clock::now() - start_).count();
+    const double eta = d ? el / static_cast<double>(d) * static_cast<double>(total_ - d) : 0.0;
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "%zu/%zu jobs, %.1f s elapsed, ~%.1f s left", d, total_, el, eta);
+    log_(RunMessage::progress, buf);
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  std::size_t total_;
+  const RunLog &log_;
+  clock::time_point start_;
+  std::atomic<std::size_t> done_{0};
+  std::mutex m_;
+};
+
+template <class Fn>
+void parallel_for(std::size_t n, unsigned threads, Fn &&fn) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = static_cast<unsigned>(std::min<std::size_t>(threads, std::max<std::size_t>(n, 1)));
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < n;) fn(i);
+  };
+  if (threads <= 1) {
+    worker();
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (auto &t : pool) t.join();
+}
+
+// The recordings of a run, each read when first asked for and released once the jobs expected to use it
+// have all released it. Thread-safe: a thread asking for a recording another one is reading waits for it.
+class RecordingPool {
+ public:
+  using Loader = std::function<std::shared_ptr<const Recording>(std::size_t)>;
+  RecordingPool(std::size_t n, Loader load) : slots_(n), load_(std::move(load)) {}
+
+  // One more job will acquire and release item i (call before any job runs).
+  void expect(std::size_t i) { ++slots_[i].expected; }
+  bool expected(std::size_t i) const { return slots_[i].expected > 0; }
+
+  // The recording (read on the first call; null if it could not be read).
+  std::shared_ptr<const Recording> acquire(std::size_t i) {
+    Slot &s = slots_[i];
+    std::lock_guard<std::mutex> lock(s.mutex);
+    if (!s.read) {
+      s.read = true;
+      s.recording = load_(i);
+    }
+    return s.recording;
+  }
+
+  // A job expected on item i is finished (or will not run): the last one drops the pool's reference.
+  void release(std::size_t i) {
+    Slot &s = slots_[i];
+    std::lock_guard<std::mutex> lock(s.mutex);
+    if (s.expected > 0 && --s.expected == 0) s.recording.reset();
+  }
+
+ private:
+  struct Slot {
+    std::mutex mutex;
+    bool read = false;
+    std::size_t expected = 0;
+    std::shared_ptr<const Recording> recording;
+  };
+  std::vector<Slot> slots_;
+  Loader load_;
+};
+
+void apply_detectors(Recording &r, const std::vector<QsfDetector> &detectors) {
+  if (detectors.empty() || r.samples.empty()) return;
+  double mag_norm = r.has_reference ? r.mag_ref.norm() : 0.0, g = r.has_reference ? r.gravity : 0.0;
+  for (const att_sample &s : r.samples) {
+    if (!(mag_norm > 0) && (s.valid & ATT_S_MAG)) mag_norm = to_vec(s.mag).norm();
+    if (!(g > 0) && (s.valid & ATT_S_ACCEL)) g = to_vec(s.accel).norm();
+  }
+  apply_qsf(r.samples, detectors, mag_norm, g);
+}
+
+std::string fnv1a(const std::string &s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+}  // namespace
+
+std::vector<std::string> input_files(const InputSpec &in, std::vector<std::string> &notices) {
+  std::vector<std::string> files = expand(in.paths);
+  if (files.empty() && !in.fallback.empty()) {
+    files = expand(in.fallback);
+    std::string pats;
+    for (const auto &p : in.paths) pats += (pats.empty() ? "" : ", ") + p;
+    if (!files.empty())
+      notices.push_back(in.pos.str() + ": input '" + in.name + "': nothing matches " + pats + "; using the fallback (" +
+                        std::to_string(files.size()) + " file(s): " + fs::path(files[0]).filename().string() +
+                        (files.size() > 1 ? ", ..." : "") + ")");
+  }
+  return files;
+}
+
+Recording read_input(const std::string &type, const std::string &path) {
+  if (type == "broad") return read_broad(path);
+  throw Error(path + ": unknown input type '" + type + "'");
+}
+
+RecordingStats recording_stats(const Recording &r) {
+  RunningStats a, m;
+  double t0 = INFINITY, t1 = -INFINITY;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (!r.score_mask.empty() && !r.score_mask[i]) continue;
+    const att_sample &s = r.samples[i];
+    const double t = static_cast<double>(s.t_ns) * 1e-9;
+    t0 = std::min(t0, t);
+    t1 = std::max(t1, t);
+    if (s.valid & ATT_S_ACCEL) {
+      const double n = to_vec(s.accel).norm();
+      if (std::isfinite(n)) a.add(n);
+    }
+    if (s.valid & ATT_S_MAG) {
+      const double n = to_vec(s.mag).norm();
+      if (std::isfinite(n)) m.add(n);
+    }
+  }
+  RecordingStats st;
+  st.n = std::max(a.count(), m.count());
+  st.acc_norm_mean = a.mean();
+  st.acc_norm_std = a.stddev();
+  st.mag_norm_mean = m.mean();
+  st.mag_norm_std = m.stddev();
+  st.duration_s = t1 >= t0 ? t1 - t0 : 0.0;
+  return st;
+}
+
+Quat mean_error(const std::vector<Quat> &est, const std::vector<Quat> &truth, const std::vector<uint8_t> &mask) {
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < est.size() && i < truth.size(); ++i) {
+    if ((!mask.empty() && !mask[i]) || !is_finite(est[i]) || !is_finite(truth[i])) continue;
+    const Quat e = est[i] * truth[i].conjugate();
+    const Eigen::Vector4d v(e.w(), e.x(), e.y(), e.z());
+    M += v * v.transpose();
+    ++n;
+  }
+  if (n == 0) return Quat::Identity();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(M);
+  const Eigen::Vector4d v = es.eigenvectors().col(3);
+  return Quat(v[0], v[1], v[2], v[3]).normalized();
+}
+
+std::string output_dir_of(const Graph &g, const RunOptions &opt) {
+  std::string dir = opt.output_dir.empty() ? (fs::path("results") / g.experiment).string() : opt.output_dir;
+  if (opt.shards > 1 && opt.output_dir.empty())
+    dir = (fs::path(dir) / ("shard-" + std::to_string(opt.shard) + "-of-" + std::to_string(opt.shards))).string();
+  return dir;
+}
+
+RunSummary run_graph(const Graph &g, const RunOptions &opt) {
+  RunSummary sum;
+  sum.experiment = g.experiment;
+  sum.graph_path = g.path;
+  sum.graph_hash = fnv1a(g.text);
+  sum.shard = opt.shard;
+  sum.shards = std::max<std::size_t>(1, opt.shards);
+  const std::string out_dir = output_dir_of(g, opt);
+  const unsigned threads = opt.threads ? opt.threads : g.threads;
+
+  // 1. Which recordings (names are known before anything is read, so every shard sees the same list).
+  std::vector<InputItem> items;
+  std::vector<std::string> notices;
+  for (const auto &in : g.inputs) {
+    const std::size_t before = items.size();
+    if (in.type == "tyrex") {
+      try {
+        for (auto &e : tyrex_selection(in.tyrex, notices)) items.push_back({&in, {}, e});
+      } catch (const std::exception &e) {
+        sum.problems.push_back(in.pos.str() + ": input '" + in.name + "': " + e.what());
+        continue;
+      }
+      if (items.size() == before)
+        sum.problems.push_back(in.pos.str() + ": input '" + in.name + "': no recording selected under " + in.tyrex.root);
+      continue;
+    }
+    const auto f = input_files(in, notices);
+    if (f.empty()) {
+      std::string pats;
+      for (const auto &p : in.paths) pats += (pats.empty() ? "" : ", ") + p;
+      for (const auto &p : in.fallback) pats += ", " + p;
+      sum.problems.push_back(in.pos.str() + ": input '" + in.name + "': no file matches " + pats);
+    }
+    for (const auto &p : f) items.push_back({&in, p, {}});
+  }
+  auto tell = [&](RunMessage kind, const std::string &text) {
+    if (opt.log) opt.log(kind, text);
+  };
+  for (const auto &n : notices) tell(RunMessage::note, n);
+
+  // 2. Jobs: filter x parameter set x recording; this shard's share by index.
+  std::vector<std::vector<ParamSet>> sets;
+  for (const auto &f : g.filters) sets.push_back(param_sets(f));
+  std::vector<Job> jobs;
+  std::size_t index = 0;
+  for (std::size_t fi = 0; fi < g.filters.size(); ++fi)
+    for (std::size_t ps = 0; ps < sets[fi].size(); ++ps)
+      for (std::size_t ri = 0; ri < items.size(); ++ri, ++index)
+        if (index % sum.shards == sum.shard) jobs.push_back({index, fi, ps, ri, &sets[fi][ps], label(g.filters[fi], sets[fi][ps])});
+  sum.jobs_total = index;
+
+  // 3. Which recordings this shard reads: those its jobs (not resumed) need, and with a recording-stats sink,
+  //    on shard 0, every one (for its statistics). They are read when their first job starts and released
+  //    after their last one, so that memory follows the jobs in flight, not the number of recordings.
+  std::vector<uint8_t> needed(items.size(), 0);
+  for (const Job &j : jobs) needed[j.item] = 1;
+  const bool stats_sink = std::any_of(g.sinks.begin(), g.sinks.end(), [](const SinkSpec &s) { return s.type == "recording-stats"; });
+  if (stats_sink && sum.shard == 0) std::fill(needed.begin(), needed.end(), 1);  // shard 0 summarises every recording
+  sum.recordings.resize(items.size());
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    sum.recordings[i].name = items[i].name();
+    sum.recordings[i].input = items[i].spec->name;
+  }
+  const SinkSpec *series_sink = nullptr;
+  for (const auto &s : g.sinks)
+    if (s.type == "series") series_sink = &s;
+  TyrexCalibrationCache calibrations;
+  std::mutex shared_mutex;  // sum.files and sum.problems, written by the loaders and the jobs
+  RecordingPool pool(items.size(), [&](std::size_t i) {
+    RecordingSummary &rs = sum.recordings[i];
+    auto rec = std::make_shared<Recording>();
+    try {
+      const InputItem &it = items[i];
+      *rec = it.spec->type == "tyrex" ? build_tyrex_recording(it.spec->tyrex, it.entry, calibrations)
+                                      : read_input(it.spec->type, it.path);
+      apply_detectors(*rec, it.spec->detectors);
+      rs.name = rec->name;
+      rs.info = rec->info;
+      for (const auto &w : rec->warnings) rs.info["warnings"] += (rs.info["warnings"].empty() ? "" : "; ") + w;
+      rs.stats = recording_stats(*rec);
+      rs.samples = rec->size();
+    } catch (const std::exception &e) {
+      rs.ok = false;
+      rs.error = e.what();
+      return std::shared_ptr<const Recording>();
+    }
+    // The recording's own series, once per recording (one shard writes each).
+    if (series_sink && selected(*series_sink, rec->name) && !(sum.shards > 1 && i % sum.shards != sum.shard)) {
+      const std::string path = (fs::path(out_dir) / series_sink->dir / safe_name(rec->name) / "recording.csv").string();
+      try {
+        write_file_atomic(path, recording_series_csv(*rec, series_sink->every));
+        std::lock_guard<std::mutex> lock(shared_mutex);
+        sum.files.push_back(path);
+      } catch (const std::exception &e) {
+        std::lock_guard<std::mutex> lock(shared_mutex);
+        sum.problems.push_back(e.what());
+      }
+    }
+    return std::shared_ptr<const Recording>(std::move(rec));
+  });
+
+  // 4. Run.
+  const SinkSpec *estimates_sink = nullptr;
+  bool offset_removal = false;
+  for (const auto &s : g.sinks) {
+    if (s.type == "estimates") estimates_sink = &s;
+    if (s.type == "metrics" && s.remove_offset) offset_removal = true;
+  }
+  // One job, in this process: its result and the files it wrote.
+  auto execute = [&](const Job &job, JobResult &res, std::vector<std::string> &files) {
+    const FilterSpec &f = g.filters[job.filter_index];
+    res.index = job.index;
+    res.filter_index = job.filter_index;
+    res.filter_label = job.label;
+    res.param_labels = job.params->swept;
+    res.param_set = job.param_set;
+    res.recording_index = job.item;
+    res.recording = sum.recordings[job.item].name;
+    try {
+      const std::shared_ptr<const Recording> held = pool.acquire(job.item);
+      if (!held) throw Error("the recording could not be read");
+      const Recording &r = *held;
+      res.samples = r.size();
+      FilterInstance inst(f.entry, f.frame, r.rate_hz);
+      for (const auto &[desc, values] : job.params->values) inst.set_param(desc->key, values);
+      att_init_info init = make_init_info();
+      if (r.has_reference) {
+        init.valid |= ATT_I_MAG_REF | ATT_I_GRAVITY;
+        init.mag_ref = to_att(r.mag_ref);
+        init.gravity = r.gravity;
+      }
+      inst.initialize(&init);
+      std::vector<att_output> outs;
+      const auto t0 = std::chrono::steady_clock::now();
+      FilterInstance::RunStatus st;
+      if (f.gated) {
+        GateOptions gate = f.gate.options;
+        if (!(gate.reference_norm_uT > 0) && r.has_reference) gate.reference_norm_uT = r.mag_ref.norm();
+        st = run_gated(inst, r.samples, outs, gate);
+      } else {
+        st = inst.run(r.samples, outs, opt.block, opt.job_timeout_s);
+      }
+      res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (!st.ok) throw Error(st.message);
+      std::vector<Quat> est = estimates(r, outs);
+      if (r.has_truth()) {
+        res.scores = score(est, r.truth, r.score_mask);
+        if (offset_removal) {
+          const Quat off = mean_error(est, r.truth, r.score_mask).conjugate();
+          std::vector<Quat> corrected(est.size());
+          for (std::size_t i = 0; i < est.size(); ++i) corrected[i] = is_finite(est[i]) ? Quat(off * est[i]) : est[i];
+          res.scores_offset_removed = score(corrected, r.truth, r.score_mask);
+        }
+      }
+      const std::string name = safe_name(r.name), file = safe_name(job.label) + ".csv";
+      if (estimates_sink && selected(*estimates_sink, r.name)) {
+        const std::string path = (fs::path(out_dir) / estimates_sink->dir / name / file).string();
+        write_file_atomic(path, estimates_csv(r, est));
+        files.push_back(path);
+      }
+      if (series_sink && selected(*series_sink, r.name)) {
+        const std::string path = (fs::path(out_dir) / series_sink->dir / name / file).string();
+        write_file_atomic(path, series_csv(r, est, series_sink->every));
+        files.push_back(path);
+      }
+      res.ok = true;
+    } catch (const std::exception &e) {
+      res.ok = false;
+      res.error = e.what();
+    }
+  };
+
+  // Resume: the jobs a previous, interrupted run of the same graph and shard finished are kept.
+  sum.jobs.resize(jobs.size());
+  std::vector<uint8_t> done(jobs.size(), 0);
+  if (opt.resume) {
+    const std::string prev_path = (fs::path(out_dir) / "run.json").string();
+    std::error_code ec;
+    if (fs::exists(prev_path, ec)) {
+      try {
+        const RunSummary prev = read_run_json(prev_path);
+        if (prev.graph_hash == sum.graph_hash && prev.shard == sum.shard && prev.shards == sum.shards) {
+          std::map<std::size_t, const JobResult *> by_index;
+          for (const auto &j : prev.jobs) by_index[j.index] = &j;
+          for (std::size_t k = 0; k < jobs.size(); ++k)
+            if (auto it = by_index.find(jobs[k].index); it != by_index.end() && it->second->ok) {
+              sum.jobs[k] = *it->second;
+              done[k] = 1;
+            }
+        } else {
+          tell(RunMessage::note, prev_path + " is from another graph or shard: every job runs again");
+        }
+      } catch (const std::exception &e) {
+        tell(RunMessage::note, "cannot resume from " + prev_path + " (" + e.what() + "): every job runs again");
+      }
+    }
+  }
+  std::size_t resumed = 0;
+  for (auto d : done) resumed += d;
+  if (resumed)
+    tell(RunMessage::note, "resuming: " + std::to_string(resumed) + " of " + std::to_string(jobs.size()) + " jobs were done");
+
+  auto interrupted = [&] { return opt.interrupt && opt.interrupt->load(); };
+  std::vector<uint8_t> ran(jobs.size(), 0);
+  Progress progress(jobs.size() - resumed, opt.log);
+  // Jobs run recording by recording (the order of `order`), each recording held from its first job to its last.
+  std::vector<std::size_t> order(jobs.size());
+  for (std::size_t k = 0; k < jobs.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return jobs[a].item < jobs[b].item; });
+  for (std::size_t k = 0; k < jobs.size(); ++k)
+    if (!done[k]) pool.expect(jobs[k].item);
+  // Recordings no job reads (the statistics of every recording on shard 0): read, summarised, released.
+  {
+    std::vector<std::size_t> only_stats;
+    for (std::size_t i = 0; i < items.size(); ++i)
+      if (needed[i] && !pool.expected(i)) only_stats.push_back(i);
+    parallel_for(only_stats.size(), threads, [&](std::size_t n) { pool.expect(only_stats[n]), pool.acquire(only_stats[n]), pool.release(only_stats[n]); });
+  }
+  if (!opt.isolate) {
+    parallel_for(order.size(), threads, [&](std::size_t n) {
+      const std::size_t k = order[n];
+      if (done[k]) return;
+      if (interrupted()) {
+        pool.release(jobs[k].item);
+        return;
+      }
+      std::vector<std::string> files;
+      execute(jobs[k], sum.jobs[k], files);
+      pool.release(jobs[k].item);
+      ran[k] = 1;
+      std::lock_guard<std::mutex> lock(shared_mutex);
+      sum.files.insert(sum.files.end(), files.begin(), files.end());
+      progress.step();
+    });
+  } else {
+    // Each job in a child process (forked from this single thread: no other thread runs here), so that a
+    // plugin that crashes, aborts or hangs costs only its own job.
+    // The parent reads each recording before the first child that needs it is forked (the children inherit it)
+    // and releases it once the last such child has ended.
+    IsolatedPool children(threads ? threads : std::max(1u, std::thread::hardware_concurrency()), opt.job_timeout_s);
+    children.run(order.size(),
+             [&](std::size_t n) {
+               const std::size_t k = order[n];
+               if (done[k]) return false;
+               if (interrupted()) {
+                 pool.release(jobs[k].item);
+                 return false;
+               }
+               pool.acquire(jobs[k].item);  // read now, in the parent
+               return true;
+             },
+             [&](std::size_t n, std::string &payload) {
+               JobResult r;
+               std::vector<std::string> files;
+               execute(jobs[order[n]], r, files);
+               payload = job_to_json(r, files);
+             },
+             [&](std::size_t n, const IsolatedPool::Outcome &o) {
+               const std::size_t k = order[n];
+               pool.release(jobs[k].item);
+               JobResult &res = sum.jobs[k];
+               ran[k] = 1;
+               if (o.completed) {
+                 try {
+                   std::vector<std::string> files;
+                   res = job_from_json(o.payload, files);
+                   sum.files.insert(sum.files.end(), files.begin(), files.end());
+                 } catch (const std::exception &e) {
+                   res.ok = false;
+                   res.error = std::string("the job's child process sent an unreadable result: ") + e.what();
+                 }
+               } else {
+                 res.index = jobs[k].index;
+                 res.filter_index = jobs[k].filter_index;
+                 res.filter_label = jobs[k].label;
+                 res.param_labels = jobs[k].params->swept;
+                 res.param_set = jobs[k].param_set;
+                 res.recording_index = jobs[k].item;
+                 res.recording = sum.recordings[jobs[k].item].name;
+                 res.samples = sum.recordings[jobs[k].item].ok ? sum.recordings[jobs[k].item].samples : 0;
+                 res.ok = false;
+                 res.error = std::string(g.filters[jobs[k].filter_index].entry.desc->id) + ": " + o.failure;
+               }
+               progress.step();
+             });
+  }
+  std::size_t not_run = 0;
+  for (std::size_t k = 0; k < jobs.size(); ++k)
+    if (!done[k] && !ran[k]) {
+      ++not_run;
+      JobResult &res = sum.jobs[k];
+      res.index = jobs[k].index;
+      res.filter_index = jobs[k].filter_index;
+      res.filter_label = jobs[k].label;
+      res.param_labels = jobs[k].params->swept;
+      res.param_set = jobs[k].param_set;
+      res.recording_index = jobs[k].item;
+      res.recording = sum.recordings[jobs[k].item].name;
+      res.ok = false;
+      res.error = "not run: the run was interrupted";
+    }
+  sum.interrupted = not_run > 0;
+  for (const auto &rs : sum.recordings) {
+    if (!rs.ok) sum.problems.push_back("recording skipped: " + rs.error);
+    if (auto it = rs.info.find("warnings"); it != rs.info.end()) tell(RunMessage::warning, rs.name + ": " + it->second);
+  }
+  for (const auto &j : sum.jobs)
+    if (!j.ok && sum.recordings[j.recording_index].ok && j.error.rfind("not run:", 0) != 0)
+      sum.problems.push_back("job failed: filter '" + j.filter_label + "' on '" + j.recording + "': " + j.error);
+  if (sum.interrupted)
+    sum.problems.push_back("interrupted: " + std::to_string(not_run) + " of " + std::to_string(jobs.size()) +
+                           " jobs did not run; rerun with --resume to finish");
+
+  // 5. run.json, then the tables (from the summary alone, as `attitude merge` does).
+  try {
+    const std::string path = (fs::path(out_dir) / "run.json").string();
+    write_file_atomic(path, run_to_json(sum));
+    sum.files.push_back(path);
+  } catch (const std::exception &e) {
+    sum.problems.push_back(e.what());
+  }
+  if (sum.shards == 1 && !sum.interrupted) {
+    write_tables(g, sum, out_dir, [&](const std::string &text) { tell(RunMessage::table, text); });
+    write_reports(g, sum, out_dir);  // last: it reads what the run wrote
+  }
+  std::sort(sum.files.begin(), sum.files.end());
+  return sum;
+}
+
+}  // namespace attitude

@@ -1,0 +1,276 @@
+#include <attitude/core/error.hpp>
+#include <attitude/core/path_nocase.hpp>
+#include <attitude/sensors/align.hpp>
+#include <attitude/sensors/earth_reference.hpp>
+#include <attitude/smartphone/pipeline.hpp>
+
+#include <fnmatch.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+namespace attitude {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char *kCitation =
+    "T. Michel, H. Fourati, P. Geneves, N. Layaida, \"A comparative analysis of attitude estimation for pedestrian "
+    "navigation with smartphones\", IPIN 2015; data: tyrex-team/benchmarks-attitude-smartphones (Inria, CeCILL v2.1)";
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+bool accepts(const std::vector<std::string> &allowed, const std::string &v) {
+  if (allowed.empty()) return true;
+  return std::any_of(allowed.begin(), allowed.end(), [&](const std::string &a) { return iequals(a, v); });
+}
+
+bool matches(const std::vector<std::string> &patterns, const std::string &name) {
+  return std::any_of(patterns.begin(), patterns.end(),
+                     [&](const std::string &p) { return ::fnmatch(lower(p).c_str(), lower(name).c_str(), 0) == 0; });
+}
+
+const Vec3Stream &pick(const Vec3Stream &os, const Vec3Stream &raw, bool use_os) { return use_os && !os.empty() ? os : raw; }
+
+// The stream a sensor is aligned from, after the calibration choice.
+Vec3Stream choose(CalibrationChoice c, const Vec3Stream &raw, const Vec3Stream &os, const SensorCalibration *own) {
+  switch (c) {
+    case CalibrationChoice::raw: return raw;
+    case CalibrationChoice::os: return pick(os, raw, true);
+    case CalibrationChoice::own: return apply_calibration(raw, *own);
+    case CalibrationChoice::os_else_raw: return pick(os, raw, true);
+    case CalibrationChoice::os_else_own: return os.empty() ? apply_calibration(raw, *own) : os;
+  }
+  return raw;
+}
+
+bool needs_own(CalibrationChoice c) { return c == CalibrationChoice::own || c == CalibrationChoice::os_else_own; }
+
+}  // namespace
+
+bool parse_calibration_choice(const std::string &s, CalibrationChoice &c) {
+  const std::string l = lower(s);
+  if (l == "raw") c = CalibrationChoice::raw;
+  else if (l == "os") c = CalibrationChoice::os;
+  else if (l == "own") c = CalibrationChoice::own;
+  else if (l == "os-else-raw" || l == "osr") c = CalibrationChoice::os_else_raw;
+  else if (l == "os-else-own" || l == "oso") c = CalibrationChoice::os_else_own;
+  else return false;
+  return true;
+}
+
+const char *calibration_choice_name(CalibrationChoice c) {
+  switch (c) {
+    case CalibrationChoice::raw: return "raw";
+    case CalibrationChoice::os: return "os";
+    case CalibrationChoice::own: return "own";
+    case CalibrationChoice::os_else_raw: return "osR";
+    case CalibrationChoice::os_else_own: return "osO";
+  }
+  return "?";
+}
+
+bool parse_os_reference(const std::string &s, OsReference &r) {
+  const std::string l = lower(s);
+  if (l == "code") r = OsReference::code;
+  else if (l == "true-north" || l == "true_north") r = OsReference::true_north;
+  else if (l == "none") r = OsReference::none;
+  else return false;
+  return true;
+}
+
+std::vector<ManifestEntry> tyrex_selection(const TyrexOptions &o, std::vector<std::string> &notices) {
+  const std::string manifest = o.manifest.empty() ? (fs::path(o.root) / "manifest.csv").string() : o.manifest;
+  const std::vector<ManifestEntry> all = read_tyrex_manifest(manifest);
+  std::vector<ManifestEntry> out;
+  std::size_t selected = 0;
+  for (const ManifestEntry &e : all) {
+    if (!matches(o.recordings, e.recording) || !accepts(o.motions, e.motion) || !accepts(o.devices, e.device) ||
+        !accepts(o.platforms, platform_name(e.platform)) || !accepts(o.users, e.user))
+      continue;
+    if (!o.mag_perturbation.empty() &&
+        std::find(o.mag_perturbation.begin(), o.mag_perturbation.end(), e.mag_perturbation ? 1 : 0) == o.mag_perturbation.end())
+      continue;
+    ++selected;
+    if (!find_path_nocase(o.root, e.folder) || !find_path_nocase(o.root, e.gt_file)) continue;
+    out.push_back(e);
+  }
+  if (out.size() < selected)
+    notices.push_back(manifest + ": " + std::to_string(out.size()) + " of the " + std::to_string(selected) +
+                      " selected recordings are present under " + o.root);
+  return out;
+}
+
+std::shared_ptr<const CalibrationSet> TyrexCalibrationCache::get(const TyrexTrial &t, double mag_norm_uT, double gravity,
+                                                                 std::vector<std::string> *warnings) {
+  const std::string key = t.calib_acc_folder + "|" + t.calib_gyr_folder + "|" + t.calib_mag_folder;
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = sets_.find(key);
+  if (it == sets_.end()) {
+    Entry entry;
+    auto set = std::make_shared<CalibrationSet>();
+    set->name = t.entry.calib_set;
+    PhoneReadOptions read;
+    read.times = TimeOrder::file_order;
+    auto with_folder = [&](const std::string &folder, auto &&fn) {
+      try {
+        PhoneRecording p = read_phone_recording(folder, read);
+        for (std::string &w : p.warnings) entry.warnings.push_back("calibration set " + set->name + ": " + w);
+        return fn(p);
+      } catch (const std::exception &e) {
+        throw Error("calibration from " + folder + ": " + e.what());
+      }
+    };
+    set->accelerometer = with_folder(t.calib_acc_folder, [&](const PhoneRecording &p) {
+      AccCalibrationOptions opt;
+      opt.gravity = gravity;
+      opt.detection.file_order = true;
+      return calibrate_accelerometer(p.accelerometer, opt).calibration;
+    });
+    set->gyroscope = with_folder(t.calib_gyr_folder, [&](const PhoneRecording &p) {
+      GyroStaticOptions opt;
+      opt.file_order = true;
+      return calibrate_gyroscope(p.gyroscope, opt).calibration;
+    });
+    set->magnetometer = with_folder(t.calib_mag_folder, [&](const PhoneRecording &p) {
+      MagCalibrationOptions opt;
+      opt.reference_norm = mag_norm_uT;
+      opt.file_order = true;
+      return calibrate_magnetometer(p.magnetometer, opt).calibration;
+    });
+    entry.set = set;
+    it = sets_.emplace(key, std::move(entry)).first;
+  }
+  if (warnings) warnings->insert(warnings->end(), it->second.warnings.begin(), it->second.warnings.end());
+  return it->second.set;
+}
+
+Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entry, TyrexCalibrationCache &cache) {
+  if (!(o.rate_hz > 0) || !std::isfinite(o.rate_hz)) throw Error(entry.recording + ": rate must be positive");
+  const TyrexTrial trial = read_tyrex_trial(o.root, entry);
+  const PhoneRecording &p = trial.phone;
+  if (!p.has_time_alignment) throw Error(p.folder + ": timeAlignment.txt is missing (the phone -> mocap offset)");
+  const EarthReference ref = tyrex_reference(o.wmm_folder);
+
+  std::shared_ptr<const CalibrationSet> own;
+  std::vector<std::string> calibration_warnings;
+  if (needs_own(o.acc) || needs_own(o.gyr) || needs_own(o.mag))
+    own = cache.get(trial, ref.mag_ref_uT.norm(), ref.gravity, &calibration_warnings);
+  // The OS gyro exists on Android only (on iOS "os" is the raw stream); the OS never calibrates the
+  // accelerometer for the benchmark ("os" accelerometer = raw).
+  const Vec3Stream none;
+  const Vec3Stream acc = choose(o.acc, p.accelerometer, none, own ? &own->accelerometer : nullptr);
+  const Vec3Stream gyr = choose(o.gyr, p.gyroscope, p.gyroscope_calibrated, own ? &own->gyroscope : nullptr);
+  const Vec3Stream mag = choose(o.mag, p.magnetometer, p.magnetometer_calibrated, own ? &own->magnetometer : nullptr);
+
+  // Grid on the phone clock, every sensor held (or the magnetometer extrapolated).
+  const Span span = common_span({&acc, &gyr, &mag});
+  const std::vector<double> grid = uniform_grid(span.first, span.last, o.rate_hz);
+  const bool drop = o.gaps == TyrexOptions::Gaps::drop;
+  const double max_age = drop ? o.max_hold_s : 0.0;
+  const std::vector<Vec3> a = hold(acc, grid, max_age), w = hold(gyr, grid, max_age);
+  const std::vector<Vec3> m = o.extrapolate_mag ? extrapolate_linear(mag, grid, max_age) : hold(mag, grid, max_age);
+  const std::size_t stale_a = count_stale(acc, grid, o.max_hold_s), stale_w = count_stale(gyr, grid, o.max_hold_s),
+                    stale_m = count_stale(mag, grid, o.max_hold_s);
+  const std::vector<Quat> os = p.os_attitude.empty() ? std::vector<Quat>(grid.size(), nan_quat()) : slerp_truth(p.os_attitude, grid);
+
+  // Estimate times on the mocap clock; integral nanosecond steps when 1e9 / rate is an integer.
+  const double tau = p.time_alignment_s;
+  std::vector<double> t(grid.size());
+  for (std::size_t k = 0; k < grid.size(); ++k) t[k] = grid[k] + tau;
+  const double step_ns = 1e9 / o.rate_hz;
+  const bool integral = std::fabs(step_ns - std::round(step_ns)) < 1e-6;
+  const int64_t t0_ns = std::llround(t[0] * 1e9);
+
+  Recording r;
+  r.name = entry.recording;
+  r.source = p.folder;
+  r.rate_hz = o.rate_hz;
+  r.has_reference = true;
+  r.mag_ref = ref.mag_ref_uT;
+  r.gravity = ref.gravity;
+  r.output_rotation = true_from_magnetic(ref.declination_rad);
+  Quat device_from_os = Quat::Identity();  // device_q = device_from_os (x) q_os
+  switch (o.os_reference) {
+    case OsReference::code: device_from_os = rot_z(2.0 * ref.declination_rad); break;
+    case OsReference::true_north: break;
+    case OsReference::none: device_from_os = rot_z(ref.declination_rad); break;
+  }
+  r.samples.reserve(grid.size());
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    att_sample s = make_sample(integral ? t0_ns + static_cast<int64_t>(k) * std::llround(step_ns) : std::llround(t[k] * 1e9));
+    // A sensor without a recent sample (see max_hold_s) is absent from this sample.
+    s.valid = (w[k].allFinite() ? uint32_t{ATT_S_GYRO} : 0u) | (a[k].allFinite() ? uint32_t{ATT_S_ACCEL} : 0u) |
+              (m[k].allFinite() ? uint32_t{ATT_S_MAG} : 0u);
+    s.gyro = to_att(w[k]);
+    s.accel = to_att(a[k]);
+    s.mag = to_att(m[k]);
+    if (is_finite(os[k])) {
+      s.valid |= ATT_S_DEVICE_ATTITUDE;
+      s.device_q = to_att((device_from_os * os[k]).normalized());
+    }
+    r.samples.push_back(s);
+  }
+
+  // Ground truth at the estimate times; the window and the 5 s convergence cut make the score mask.
+  r.truth = slerp_truth(trial.truth.attitude, t);
+  r.score_mask.assign(t.size(), 0);
+  std::size_t k5 = t.size();
+  double best = INFINITY;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] < o.window_start_s || t[k] > o.window_end_s) continue;
+    if (std::fabs(t[k] - o.skip_s) < best) {
+      best = std::fabs(t[k] - o.skip_s);
+      k5 = k;
+    }
+  }
+  for (std::size_t k = k5; k < t.size(); ++k)
+    if (t[k] >= o.window_start_s && t[k] <= o.window_end_s && is_finite(r.truth[k])) r.score_mask[k] = 1;
+
+  r.info["dataset"] = "tyrex-smartphone-benchmark";
+  r.info["license"] = "CeCILL-2.1";
+  r.info["citation"] = kCitation;
+  r.info["platform"] = platform_name(entry.platform);
+  r.info["device"] = entry.device;
+  r.info["user"] = entry.user;
+  r.info["motion"] = entry.motion;
+  r.info["mag_perturbation"] = entry.mag_perturbation ? "1" : "0";
+  r.info["calib_set"] = entry.calib_set;
+  r.info["calibration"] = std::string(calibration_choice_name(o.mag)) + "/" + calibration_choice_name(o.gyr) + "/" +
+                          calibration_choice_name(o.acc);
+  r.info["grid_samples"] = std::to_string(grid.size());
+  r.warnings.insert(r.warnings.end(), calibration_warnings.begin(), calibration_warnings.end());
+  auto warn_stale = [&](std::size_t n, const Vec3Stream &st) {
+    if (!n) return;
+    char age[32];
+    std::snprintf(age, sizeof age, "%g", o.max_hold_s);
+    r.warnings.push_back(std::to_string(n) + " grid samples " + (drop ? "without the " : "hold a stale ") + st.name +
+                         " (no sample in the last " + age + " s; gaps: " + (drop ? "drop" : "hold") + ")");
+  };
+  warn_stale(stale_w, gyr);
+  warn_stale(stale_a, acc);
+  warn_stale(stale_m, mag);
+  for (const Vec3Stream *st : {&acc, &gyr, &mag})
+    if (st->t.back() < span.last + 1e-9 && std::min({acc.t.back(), gyr.t.back(), mag.t.back()}) == st->t.back() &&
+        std::max({acc.t.back(), gyr.t.back(), mag.t.back()}) - st->t.back() > 1.0)
+      r.warnings.push_back("the " + st->name + " ends " +
+                           std::to_string(std::max({acc.t.back(), gyr.t.back(), mag.t.back()}) - st->t.back()) +
+                           " s before the other streams: the grid stops there");
+  std::size_t beyond_truth = 0;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= o.window_start_s && t[k] <= o.window_end_s && !trial.truth.attitude.t.empty() &&
+        t[k] > trial.truth.attitude.t.back() + 1.0 / std::max(1.0, trial.truth.frame_rate_hz))
+      ++beyond_truth;
+  if (beyond_truth)
+    r.warnings.push_back(std::to_string(beyond_truth) + " samples of the scored window lie after the ground truth ends (not scored)");
+  check_recording(r);
+  return r;
+}
+
+}  // namespace attitude
