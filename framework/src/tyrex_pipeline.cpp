@@ -52,6 +52,37 @@ Vec3Stream choose(CalibrationChoice c, const Vec3Stream &raw, const Vec3Stream &
 
 bool needs_own(CalibrationChoice c) { return c == CalibrationChoice::own || c == CalibrationChoice::os_else_own; }
 
+// The reference's bad-frame mask (interpNoValues in getAttitudeErrors), step for step: 1 for each of the
+// sorted times `x` it drops, given the mocap frame times `ft` and their bad flags. For each frame k before the
+// last (1-based below, as the reference), with i the first sample at or after ft(k): if k is bad, it drops
+// the samples from i back while > ft(k-1) (0 for k = 1) and from i on while < ft(k+1); then i moves past
+// ft(k+1). The intent is the samples strictly between ft(k-1) and ft(k+1), but:
+//  * i itself is dropped even when it is at or after ft(k+1), i.e. when no sample falls in [ft(k), ft(k+1)).
+//    That never happens at 100 Hz (60 Hz frames), sometimes at 40 Hz, and at 10 and 2 Hz it is the rule: every
+//    bad frame drops the next grid sample, however far (a 2 Hz recording with 50 scattered lost frames loses
+//    up to 50 of its ~230 scored samples).
+//  * the loop stops once i is the window's last sample or k the last frame: the frames after that drop
+//    nothing, so the last sample, and any sample past the last frame, stay unless an earlier frame's sweep
+//    reached them. Inside a hand-listed interval that runs to the end (Guillaume_Nexus5_NoDist_AR, 64-120 s)
+//    the last sample (the last two at 100 Hz) is scored, at every rate.
+std::vector<uint8_t> reference_dropped(const std::vector<double> &ft, const std::vector<uint8_t> &bad,
+                                       const std::vector<double> &x) {
+  const std::size_t nm = x.size(), nr = ft.size();
+  std::vector<uint8_t> dropped(nm, 0);
+  std::size_t im = 1, ir = 1;  // 1-based, as the reference
+  while (im < nm && ir < nr) {
+    const double next = ft[ir];  // ft(ir + 1)
+    if (bad[ir - 1]) {
+      const double last = ir >= 2 ? ft[ir - 2] : 0.0;
+      for (std::size_t i = im; i >= 1 && x[i - 1] > last; --i) dropped[i - 1] = 1;
+      for (std::size_t i = im; i <= nm && x[i - 1] < next; ++i) dropped[i - 1] = 1;
+    }
+    while (im <= nm && x[im - 1] < next) ++im;
+    ++ir;
+  }
+  return dropped;
+}
+
 }  // namespace
 
 bool parse_calibration_choice(const std::string &s, CalibrationChoice &c) {
@@ -218,20 +249,51 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
     r.samples.push_back(s);
   }
 
-  // Ground truth at the estimate times; the window and the 5 s convergence cut make the score mask.
+  // Ground truth at the estimate times; the window, the reference's bad-frame mask and the 5 s convergence
+  // cut make the score mask, in the reference's order (getAttitudeErrors, then the caller's cut).
   r.truth = slerp_truth(trial.truth.attitude, t);
   r.score_mask.assign(t.size(), 0);
-  std::size_t k5 = t.size();
-  double best = INFINITY;
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    if (t[k] < o.window_start_s || t[k] > o.window_end_s) continue;
-    if (std::fabs(t[k] - o.skip_s) < best) {
-      best = std::fabs(t[k] - o.skip_s);
-      k5 = k;
+  std::vector<std::size_t> rows;  // the window's samples
+  std::vector<double> row_t;
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= o.window_start_s && t[k] <= o.window_end_s) {
+      rows.push_back(k);
+      row_t.push_back(t[k]);
     }
+  // The mask: the reference's, quirks included (reference_dropped). Against the strict mask (the samples
+  // strictly between the frames around a bad frame) it moves the per-recording scores at 10 and 2 Hz by up to
+  // 4.4 deg, and Guillaume_Nexus5_NoDist_AR's, whose last sample it scores (below), by 0.04 deg at 100 Hz and
+  // 0.87 deg at 2 Hz (Madgwick). With it, the 84 development recordings within 0.1 deg of the reference in all
+  // four scores went from 22 to 84 (2 Hz) and from 77 to 83 (10 Hz) for Madgwick, and alike for the others.
+  std::vector<uint8_t> frame_bad(trial.truth.attitude.size());
+  for (std::size_t i = 0; i < frame_bad.size(); ++i) frame_bad[i] = is_finite(trial.truth.attitude.q[i]) ? 0 : 1;
+  const std::vector<uint8_t> dropped = reference_dropped(trial.truth.attitude.t, frame_bad, row_t);
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (!dropped[i]) kept.push_back(rows[i]);
+  // The cut: from the kept sample closest to skip_s (the reference takes it among the rows left by the mask).
+  std::size_t first = kept.size();
+  double best = INFINITY;
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    if (std::fabs(t[kept[i]] - o.skip_s) < best) {
+      best = std::fabs(t[kept[i]] - o.skip_s);
+      first = i;
+    }
+  // A kept sample on a hand-listed frame is scored against that frame's attitude, which the reference keeps
+  // (only its bad flag is set). One on a lost frame the reference scores against its slerp with [0 0 0 0], a
+  // non-unit quaternion; that sample is not scored here (once on the development set: 10 Hz,
+  // Guillaume_iPhone5_Dist_Swinging at 119.86 s, 0.10 deg of that recording's QAD).
+  std::vector<Quat> as_read;
+  std::size_t on_lost_frame = 0;
+  for (std::size_t i = first; i < kept.size(); ++i) {
+    const std::size_t k = kept[i];
+    if (!is_finite(r.truth[k])) {
+      if (as_read.empty()) as_read = slerp_truth(trial.attitude_as_read, t);
+      r.truth[k] = as_read[k];
+    }
+    if (is_finite(r.truth[k])) r.score_mask[k] = 1;
+    else if (!trial.truth.attitude.t.empty() && t[k] <= trial.truth.attitude.t.back()) ++on_lost_frame;
   }
-  for (std::size_t k = k5; k < t.size(); ++k)
-    if (t[k] >= o.window_start_s && t[k] <= o.window_end_s && is_finite(r.truth[k])) r.score_mask[k] = 1;
 
   r.info["dataset"] = "tyrex-smartphone-benchmark";
   r.info["license"] = "CeCILL-2.1";
@@ -267,6 +329,9 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
     if (t[k] >= o.window_start_s && t[k] <= o.window_end_s && !trial.truth.attitude.t.empty() &&
         t[k] > trial.truth.attitude.t.back() + 1.0 / std::max(1.0, trial.truth.frame_rate_hz))
       ++beyond_truth;
+  if (on_lost_frame)
+    r.warnings.push_back(std::to_string(on_lost_frame) + " samples the reference's bad-frame mask keeps fall next to a lost "
+                         "mocap frame (the reference scores them against [0 0 0 0]): not scored");
   if (beyond_truth)
     r.warnings.push_back(std::to_string(beyond_truth) + " samples of the scored window lie after the ground truth ends (not scored)");
   check_recording(r);

@@ -191,8 +191,8 @@ TEST_CASE("the smartphone benchmark matches the reference on every recording at 
 }
 
 // 40 Hz (the sensors held onto a coarser grid; dt = 1/rate): the filters the reference scored at that rate,
-// every cell but one, the coarse-grid difference of the 10 and 2 Hz test below beginning to show: MichelEkfF's
-// yaw on Guillaume_iPhone4S_Dist_BackPocket, 0.113° off (asserted at most 0.12°, open).
+// every cell but one: MichelEkfF's yaw on Guillaume_iPhone4S_Dist_BackPocket, 0.113° off (asserted at most
+// 0.12°, open; see the gated filters in the 10 and 2 Hz test below).
 TEST_CASE("the smartphone benchmark matches the reference on every recording at 40 Hz", "[tyrex][benchmark]") {
   const std::string filters = filters_of({"Madgwick", "Mahony", "Fourati", "Ekf", "MichelEkfF", "MichelObsF"});
   const RunSummary s = run_variant("benchmark.yaml", "tyrex-40", "vars: {RATE: \"40\"}\n" + filters);
@@ -208,13 +208,22 @@ TEST_CASE("the smartphone benchmark matches the reference on every recording at 
   if (dev) CHECK(c.worst_where == "MichelEkfF Guillaume_iPhone4S_Dist_BackPocket yaw");
 }
 
-// 10 and 2 Hz: not yet within 0.1° per recording, for any filter (Madgwick's per-recording differences reach
-// 0.35° at 10 Hz and 4.4° at 2 Hz). The spread is not numerical chaos: a 1e-12 relative perturbation of the
-// gyro moves no score by more than 0.001°. It is common to every filter, so it is in the pipeline at coarse
-// grids, and not found yet (the grid, its sample count, the held samples' choice and the calibration were
-// checked). What is asserted: every filter's mean over the recordings, and the per-recording agreement
-// reached, as floors that catch a regression (the measured counts: 10 Hz Madgwick 77, Mahony 70, Fourati 73,
-// Ekf 79, MichelEkfF 69, MichelObsF 78 of 84; 2 Hz 22, 27, 25, 27, 29, 26).
+// 10 and 2 Hz. The per-recording differences these rates had (Madgwick's up to 0.35° at 10 Hz and 4.4° at
+// 2 Hz, every filter) were the bad-frame mask: the reference's (interpNoValues) drops, for every bad mocap
+// frame, the next grid sample however far, and keeps the window's last sample; the tyrex input now builds
+// that mask (build_tyrex_recording). What is left, measured:
+//  * 10 Hz, Guillaume_iPhone5_Dist_Swinging: the reference scores one sample (119.86 s) against its slerp with
+//    a lost frame's [0 0 0 0], a non-unit quaternion; it is not scored here: 0.100-0.105° of that recording's
+//    QAD, every filter, just outside 0.1°.
+//  * the gated filters (MichelEkfF, MichelObsF): their wait (2 s) and FIFO (3 s) compare sums of dt with the
+//    bounds, ties at 10 and 2 Hz which the reference breaks by its dt's rounding (diff of the grid on the mocap
+//    clock, first + k/f) and its per-entry age sums, the gate here by exact steps. Measured with a temporary
+//    switch (the gate's dt and ages computed so, FIFO entries leaving when their age sum exceeds 3 s): MichelEkfF
+//    81 (10 Hz) and 83 (2 Hz) of 84, MichelObsF 83 and 84, and 40 Hz without the exception above; with the
+//    colon computed from both ends, as MATLAB does, worse (77, 81; 82, 82). Not done yet.
+// Asserted: every filter's mean over the recordings, and the per-recording agreement as floors that catch a
+// regression (measured: 10 Hz Madgwick 83, Mahony 83, Fourati 83, Ekf 83, MichelEkfF 72, MichelObsF 82 of 84;
+// 2 Hz 84, 84, 84, 84, 77, 82; before the mask 77, 70, 73, 79, 69, 78 and 22, 27, 25, 27, 29, 26).
 TEST_CASE("the smartphone benchmark at 10 and 2 Hz: the reference's means, and the per-recording agreement reached",
           "[tyrex][benchmark]") {
   if (benchmark().recordings != 84) {
@@ -223,11 +232,11 @@ TEST_CASE("the smartphone benchmark at 10 and 2 Hz: the reference's means, and t
   }
   const std::vector<std::string> labels = {"Madgwick", "Mahony", "Fourati", "Ekf", "MichelEkfF", "MichelObsF"};
   const std::map<std::string, std::map<std::string, std::size_t>> floors = {
-      {"10", {{"Madgwick", 77}, {"Mahony", 70}, {"Fourati", 73}, {"Ekf", 79}, {"MichelEkfF", 69}, {"MichelObsF", 78}}},
-      {"2", {{"Madgwick", 22}, {"Mahony", 27}, {"Fourati", 25}, {"Ekf", 27}, {"MichelEkfF", 29}, {"MichelObsF", 26}}}};
-  // |mean - reference mean| over the 84, deg: measured at most 0.04 at 10 Hz and 0.15 at 2 Hz (before the
-  // first_order_raw propagation of the EKF, 0.5 and 3.1).
-  const std::map<std::string, double> mean_bound = {{"10", 0.05}, {"2", 0.2}};
+      {"10", {{"Madgwick", 83}, {"Mahony", 83}, {"Fourati", 83}, {"Ekf", 83}, {"MichelEkfF", 72}, {"MichelObsF", 82}}},
+      {"2", {{"Madgwick", 84}, {"Mahony", 84}, {"Fourati", 84}, {"Ekf", 84}, {"MichelEkfF", 77}, {"MichelObsF", 82}}}};
+  // |mean - reference mean| over the 84, deg: measured at most 0.002 for the ungated filters and 0.02
+  // (10 Hz) and 0.032 (2 Hz) for MichelEkfF.
+  const std::map<std::string, double> mean_bound = {{"10", 0.03}, {"2", 0.05}};
   for (const std::string rate : {"10", "2"}) {
     SECTION(rate + " Hz") {
       const RunSummary s = run_variant("benchmark.yaml", "tyrex-" + rate, "vars: {RATE: \"" + rate + "\"}\n" + filters_of(labels));

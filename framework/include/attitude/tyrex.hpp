@@ -150,6 +150,10 @@ struct TyrexTrial {
   PhoneRecording phone;
   MocapRecording truth;  // with the hand-listed bad intervals applied (apply_bad_intervals)
   std::size_t listed_bad_frames = 0;  // frames the hand-listed intervals made bad (beyond the NaN frames)
+  // The attitude as read, before the hand-listed intervals (NaN only where the mocap lost the body). The
+  // reference flags the listed frames bad but keeps their attitude, and scores it where its bad-frame mask
+  // lets a sample through (see build_tyrex_recording).
+  QuatStream attitude_as_read;
   std::string calib_acc_folder, calib_gyr_folder, calib_mag_folder;  // resolved paths
 };
 TyrexTrial read_tyrex_trial(const std::string &root, const ManifestEntry &entry);

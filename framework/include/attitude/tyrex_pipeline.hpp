@@ -13,8 +13,9 @@
 //   5. Reference vectors of the place and date (WMM + normal gravity): the filters run in the magnetic-north
 //      ENU frame (m_ref = [0, H, -Z], g), and every estimate is brought to true north before scoring:
 //      q_true = q_z(-D) (x) q_mag (Recording::output_rotation).
-//   6. Ground truth slerped onto the estimate times; estimates next to a bad frame dropped; the window
-//      [0, 120] s on the mocap clock; the rows before the one closest to 5 s dropped (the score mask).
+//   6. Ground truth slerped onto the estimate times; the window [0, 120] s on the mocap clock; estimates
+//      next to a bad frame dropped as the reference's interpNoValues drops them; the rows before the kept one
+//      closest to 5 s dropped (the score mask).
 //   7. The OS attitude (Android rotation vector, iOS Core Motion) slerped onto the grid as the sample's
 //      device_q, expressed so that after step 5 it is referenced as `os_attitude` says.
 #pragma once
