@@ -22,111 +22,33 @@
 // Conventions: Hamilton, scalar first, q = q_world_from_body, ENU world (NED is the exact rotation of the
 // ENU filter's input and output), SI units, magnetometer in uT. Error state δx = [δθ_world; δb_body].
 //
-// What it does differently from plugins/mekf, and why (numbers: QAD in degrees on the six phone recordings
-// iPhone texting / Nexus Dist texting / back pocket / phoning / swinging / texting, configs/tyrex/benchmark.yaml;
-// BROAD total RMSE on trials 01 / 21 / 28, configs/broad.yaml protocol):
-//   1. Heading innovations clipped to mag_clip = 0.7 of their standard deviation √S (Huber [H64]). Indoor
-//      fields are locally distorted (norm within a few uT of the model, direction off by up to tens of
-//      degrees): a clipped update corrects the heading at a bounded rate, so a distorted area costs
-//      little, while a consistent field still pulls the heading in. Measured: Nexus Dist texting 12.54 (no
-//      clip) -> 6.38 (clip 0.7) at acc_noise 0.5 / low-pass 3 s; 5.36 with the default set (mekf: 12.73, its
-//      heading follows the disturbance).
-//   2. Reference field (norm, dip) learnt from the data (mag_ref_from_init off): running mean of the accepted
-//      samples, then a low-pass of time constant mag_ref_tau = 20 s; the noise inflation
-//      σ_m,eff = √(σ_m² + (k (|m| − |m_ref|))²) is taken against it. Starting from the model field of
-//      init.mag_ref instead (indoors the dip differs from the WMM's) was worse on 5 of 6 recordings (e.g.
-//      phoning 3.63 vs 2.79, iPhone texting 3.29 vs 2.94, at acc_noise 4 / acc_lowpass 0). The declination
-//      (heading of the reference) is always init.mag_ref's when given.
-//   3. A larger effective accelerometer noise (acc_noise 3 m/s², mekf 0.5) with mekf's inflation
-//      σ_a exp(c √| |a_lp| − g |) and a shorter world-frame low-pass (acc_lowpass 1 s, mekf 2 s [LS23]): walking
-//      and hand motion put ±2-3 m/s² of external acceleration on a phone; with mekf's 0.5 m/s² the tilt follows
-//      it (acc_noise 0.5, reference from init.mag_ref: back pocket 4.4-5.0, swinging 5.4-6.5). BROAD prefers less
-//      (trial 21 at acc_noise 0.5 / low-pass 2: 3.54, at 3 / 1: 3.86, VQF 4.08): 3 m/s² / 1 s keeps every BROAD trial
-//      below VQF and the phones near their optimum (4 m/s² without low-pass is best on the phones but 11.7 on BROAD
-//      21).
-//   4. Zero-rate updates at rest and no bias learning above bias_max_rate (from mekf, unchanged).
-//   5. The output is the state extrapolated by the gyro's latency, gyro_delay = 7.5 ms: q_out = q ⊗ exp(ω d)
-//      with the last bias-corrected rate (first-order prediction of the attitude kinematics q̇ = ½ q ⊗ ω,
-//      [MC14] ch. 3; the state, and what the measurements are compared with, stay on the gyro's clock).
-//      Measured against the mocap (least-squares lag of the gyro against the ground truth's rate, on the
-//      grids the filters see): the gyro is late on both datasets, 20-31 ms on the phones (swinging 29,
-//      texting 30, phoning 20, back pocket 28, iPhone 31, Dist texting 21) and ~4 ms on BROAD (01, 21, 28).
-//      7.5 ms improves every phone recording and BROAD 21 and 28 (BROAD 01 1.40 -> 1.54): phones 2.83 / 5.36
-//      / 3.74 / 2.89 / 4.71 / 2.22 -> 2.67 / 5.35 / 3.51 / 2.79 / 4.28 / 2.11, BROAD 1.401 / 3.864 / 2.555 ->
-//      1.543 / 3.416 / 2.346. At 10 ms: swinging 4.17, BROAD 1.66 / 3.83 / 2.86; at 20 ms BROAD 21 goes to 6.8.
-//      It is the largest lead that keeps BROAD's margin to VQF; the phones would take 20-30 ms.
-//   6. The magnetometer's latency relative to the gyro estimated online (mag_latency.hpp), independently of
-//      the filter's heading: a constant world field obeys dm/dt = −ω × m in the body frame, so with a latency
-//      d, m(t) − m(t − T) = −∫ ω(s − d) × m(s) ds over a window T (mag_delay_window 50 ms). Per candidate d_k
-//      (0, 5, ..., mag_delay_max = 60 ms) the squared residual, normalised by (|m| T)², is summed with an
-//      exponential forgetting (mag_delay_memory 30 s) over the windows with a mean |ω| above
-//      mag_delay_min_rate (0.5 rad/s) and |m| within mag_delay_norm_tol (3 uT) of the reference; the argmin,
-//      parabolically interpolated, replaces the prior mag_delay (40 ms) once mag_delay_min_info (2 s) of
-//      windows were used, and stands while no window is used. The gyro samples are placed at the middle of
-//      the step they propagate, so the estimate is on the filter's clock (the one past() undoes). Settled
-//      estimates (end of each recording, defaults): iPhone texting 15.6 ms, Dist texting 39.7 (2 s of clean
-//      windows), back pocket 39.6, phoning 42.3, swinging 46.1, Nexus texting 40.2; BROAD 01 / 21 / 28: 13.5 /
-//      12.8 / 12.4. On synthetic data it recovers 30 ms to 0.1 ms and 0 exactly (tests/unit). The field is
-//      rotated by the attitude of (estimate + mag_delay_offset) ago, offset −12 ms: BROAD's heading is best at
-//      a compensation well below the kinematic estimate (fixed mag_delay 0 / 10 / 13 / 20 ms: BROAD 21 3.42 /
-//      3.69 / 4.27 / 5.92, VQF 4.08), the phones' near or above it (swinging with the clean-field bias below:
-//      fixed 25 / 30 / 40 / 45 ms 3.70 / 3.52 / 3.20 / 3.12, Dist texting 6.35 / 6.39 / 6.74 / 6.77, bar 6.51).
-//   7. A heading update in a clean field also corrects the gyro bias above bias_max_rate (heading-only gain,
-//      bias rows on the body up axis, as any heading update), once the latency estimate is known: clean =
-//      norm within mag_clean_norm_tol = 2 uT and dip within mag_clean_dip_tol = 0.04 rad of a reference
-//      initialised at the first sample and learnt from clean samples only (running mean, then mag_ref_tau).
-//      Fast swinging motion is where the bias matters and where bias_max_rate stops learning it.
-//   Measured (phones iPhone / Dist / pocket / phoning / swinging / texting; BROAD 01 / 21 / 28 9D total):
-//      defaults: 2.395 / 6.076 / 3.585 / 2.603 / 3.258 / 1.770, BROAD 1.544 / 3.316 / 2.307 (all below their
-//      bars). Before 6-7: 2.674 / 5.345 / 3.506 / 2.794 / 4.279 / 2.105, BROAD 1.543 / 3.416 / 2.346.
-//      Around the defaults: offset −10 / −14 / −16 ms: swinging 3.234 / 3.273 / 3.285, BROAD 21 3.186 / 3.425
-//      / 3.425; prior mag_delay 30 / 35 ms: swinging 3.551 / 3.454 (the first seconds, before the estimate,
-//      set the clean reference); memory 20 / 60 s: swinging 3.26 / 3.26; min_info 1 s: Dist 7.54 (switching
-//      on a few windows), 4 s: Dist 6.01, BROAD 21 3.50; mag_clean_norm_tol 3 uT: Dist 6.18, swinging 3.19;
-//      dip tol 0.06: Dist 6.40. The clean bias learning allowed before the estimate is known: Dist 6.40 at
-//      prior 30 ms; with the prior 0: swinging 4.63-4.71. Without 7 (clean tol 0) and offset 0 / −8 / −12 ms:
-//      swinging 4.06 / 4.09 / 4.10, BROAD 21 4.26 (above VQF) / 3.16 / 3.30. The clean reference taken from
-//      the main one (ref_norm, ref_dip): Dist 7.29-7.35; learnt only after the estimate is known (prior 0):
-//      Dist 10.3.
-// Options measured and left off in the default set (each a parameter, so that they can be studied):
-//   mag_norm_tol / mag_dip_tol / mag_new_time / mag_clear_time: disturbance detection on the norm and dip
-//      against the learnt reference, a steady new field accepted after mag_new_time [LS23]. With
-//      mag_norm_tol 10 uT: BROAD 28 2.56 -> 2.24, but Nexus Dist texting 5.36 -> 6.73 (the rejected field is
-//      replaced by gyro drift), 5.67 with mag_confirm 1 s.
-//   mag_confirm / mag_bin: heading measurements are binned (weighted mean over mag_bin) and applied
-//      mag_confirm seconds late; when a disturbance is detected, the pending measurements of the last
-//      mag_confirm seconds are dropped: the onset of a disturbance is seen late [Mi17], this keeps the
-//      samples already taken in it out of the filter without replaying the gyro. A pending innovation is
-//      stored shifted by the sum of the heading corrections applied until it was taken and shifted back
-//      when applied, so that it is the innovation of the moment of application (the gyro propagation in
-//      between is common to both).
-//   mag_delay_auto off: the field is rotated by the attitude of mag_delay seconds ago throughout (without
-//      item 7, 30 ms helps the phones slightly, swinging 4.71 -> 4.59, and costs on BROAD).
-//   acc_rate_inflation / mag_rate_inflation: tilt and heading noise grown with |ω| (timing errors,
-//      centripetal acceleration): no effect beyond ±0.03° on any phone recording.
-// Towards swinging (best reference Madgwick 3.556; reached with items 6-7), measured before them (QAD iPhone
-// / Dist / pocket / phoning / swinging / texting with gyro_delay 7.5 ms unless said):
-//   - The magnetometer is late relative to the gyro: 30-38 ms on the phones (regression of the observed
-//     change of the field on m × ω, and against the mocap: mag 55-67 ms late), ~10 ms on BROAD. mag_delay
-//     30 ms helps the phones but breaks BROAD (10 ms: BROAD 28 2.35 -> 2.96; 30 ms: 21 8.4, 28 4.8). An online
-//     estimate (weighted least squares of the high-passed heading innovation on its sensitivity to the
-//     latency, ∂ψ/∂d from dh/dd = −(Rω) × h, 30 s forgetting) did not reach the fixed values: swinging 4.08,
-//     BROAD 21 4.16 (above VQF). Replaced by the kinematic estimator of item 6.
-//   - The accelerometer's lag cannot be estimated the same way: with the external acceleration of swinging,
-//     back pocket and BROAD 21 the least-squares lag of its direction against the mocap is meaningless (80-200
-//     ms); on texting / phoning it is 0-12 ms (so the gyro is 20-30 ms late relative to it).
-//   - Bias learning above bias_max_rate from the heading only (not the tilt): swinging 3.38, but Dist texting
-//     9.66 (the disturbed field goes into the bias); gated on a clean field (norm within 2 uT and dip within
-//     0.04 rad of a reference learnt from such samples) with mag_delay 30 ms: all six phones below their bars
-//     (2.42 / 6.39 / 3.64 / 2.59 / 3.52 / 1.77), but that needs the 30 ms magnetometer latency BROAD cannot take;
-//     with mag_delay 0 the gate gives swinging 4.92 (with the online latency: item 7). From the tilt as well:
-//     worse everywhere (swinging 5.17).
-//   - Accelerometer compared with the extrapolated attitude (its own clock) as well as the output: worse on
-//     the phones (swinging +0.1) and BROAD 28.
+// What it does differently from plugins/mekf (the measurements behind each choice, and what was tried and
+// left off, are in README.md's lab notebook):
+//   1. Heading innovations clipped to mag_clip standard deviations (Huber [H64]): a locally distorted indoor
+//      field corrects the heading at a bounded rate.
+//   2. The reference field (norm, dip) learnt from the data: running mean of the accepted samples, then a
+//      low-pass of time constant mag_ref_tau; the heading noise is inflated with | |m| − |m_ref| |. The
+//      declination is always init.mag_ref's when given.
+//   3. Disturbance gate on the field norm against that reference (mag_norm_tol): a disturbed sample is not
+//      used, and after a disturbance the field must stay undisturbed for mag_clear_time before it is used
+//      again (the "wait" of [Mi17]'s gate); a disturbed field that stays steady about its own mean for
+//      mag_new_time becomes the reference (a new homogeneous field, [LS23]).
+//   4. A phone-sized effective accelerometer noise (acc_noise) inflated with | |a_lp| − g |, on the specific
+//      force low-passed in the world frame (acc_lowpass, [LS23]).
+//   5. Zero-rate updates at rest, no bias learning above bias_max_rate (as mekf).
+//   6. The output extrapolated by the gyro's latency: q_out = q ⊗ exp(ω gyro_delay) with the last
+//      bias-corrected rate (the state, and what the measurements are compared with, stay on the gyro's clock).
+//   7. The magnetometer's latency relative to the gyro estimated online from the kinematics of a constant
+//      field (mag_latency.hpp): m(t) − m(t − T) = −∫ ω(s − d) × m(s) ds; the field is rotated by the attitude of
+//      (estimate + mag_delay_offset) ago, mag_delay until the estimate is known.
+//   8. A heading update in a clean field (norm and dip within tight tolerances of a reference learnt from such
+//      samples) also corrects the gyro bias above bias_max_rate, once the latency estimate is known.
+// Optional, off by default: dip gate (mag_dip_tol), confirmation delay with dropping of the pending heading
+// measurements at a detected onset (mag_confirm, mag_bin), a fixed latency (mag_delay_auto off),
+// rate-dependent noise (acc_rate_inflation, mag_rate_inflation).
 //
-// The defaults are one parameter set for every recording, chosen on the phones (the lowest worst-case ratio
-// to the best reference score per recording) among the sets that keep every BROAD 9D trial below VQF's
-// reference; they are an "effective noise" set (the unmodelled errors of real motion, not sensor noise).
+// The defaults are one parameter set for every recording and every device, chosen by cross-validation
+// across the phone users and across halves of the BROAD trials (README.md).
 //
 // Robustness (from mekf): accelerometer innovation beyond lost_sigma σ re-initialises (ATT_ST_RECOVERED); P is
 // symmetrised every step and reset when not positive definite; a non-finite state is replaced by the one
@@ -277,10 +199,9 @@ class Robust {
             "Multiplicative EKF with gyro bias (6 error states) for phones and body-worn IMUs: accelerometer "
             "low-passed in the world frame with noise inflated by the specific-force norm and the angular "
             "rate; magnetometer for the heading only, compensated for its latency (estimated online from dm/dt = -w x "
-            "m), gated on norm and dip "
-            "against a reference learned online (a new steady field is accepted after a confirmation time), "
-            "applied after a confirmation delay so that the onset of a disturbance cancels the measurements "
-            "already taken in it; zero-rate updates at rest. 9-axis or 6-axis mode.",
+            "m), gated on its norm against a reference learned online (used again after a wait; a new steady "
+            "field is accepted after a confirmation time), heading innovations clipped; zero-rate updates at "
+            "rest. 9-axis or 6-axis mode.",
             ATT_CAP_USES_GYRO | ATT_CAP_USES_ACCEL | ATT_CAP_USES_MAG | ATT_CAP_OUT_COVARIANCE | ATT_CAP_OUT_GYRO_BIAS |
                 ATT_CAP_REALTIME_SAFE | ATT_CAP_DETERMINISTIC | ATT_CAP_FRAME_NED};
   }
@@ -325,17 +246,17 @@ class Robust {
         sdk::real<P>(16, "mag_norm_max", &P::mag_norm_max, 100.0, 0.0, 1e4, "uT", "reject |m| above this", rt),
         sdk::real<P>(17, "mag_min_angle", &P::mag_min_angle, 0.1745, 0.0, 1.5708, "rad",
                      "reject m within this angle of the vertical", rt),
-        sdk::real<P>(18, "mag_norm_tol", &P::mag_norm_tol, 0.0, 0.0, 1e3, "uT",
+        sdk::real<P>(18, "mag_norm_tol", &P::mag_norm_tol, 15.0, 0.0, 1e3, "uT",
                      "the field is disturbed while | |m| - |m_ref| | exceeds this; 0 = off", rt),
         sdk::real<P>(19, "mag_dip_tol", &P::mag_dip_tol, 0.0, 0.0, 3.2, "rad",
                      "the field is disturbed while its dip differs from the reference's by more; 0 = off", rt),
         sdk::real<P>(20, "mag_ref_tau", &P::mag_ref_tau, 20.0, 0.0, 1e5, "s",
                      "time constant of the reference's (norm, dip) adaptation to undisturbed samples; 0 = fixed", rt),
-        sdk::real<P>(21, "mag_new_time", &P::mag_new_time, 0.0, 0.0, 1e4, "s",
+        sdk::real<P>(21, "mag_new_time", &P::mag_new_time, 5.0, 0.0, 1e4, "s",
                      "a disturbed field that stays within the tolerances of its own mean this long becomes the "
                      "reference; 0 = never",
                      rt),
-        sdk::real<P>(22, "mag_clear_time", &P::mag_clear_time, 0.0, 0.0, 100.0, "s",
+        sdk::real<P>(22, "mag_clear_time", &P::mag_clear_time, 3.0, 0.0, 100.0, "s",
                      "after a disturbance, the field must stay undisturbed this long before it is used", rt),
         sdk::real<P>(23, "mag_confirm", &P::mag_confirm, 0.0, 0.0, 5.0, "s",
                      "heading measurements are applied this late; those taken in the last mag_confirm seconds "

@@ -110,8 +110,10 @@ TEST_CASE("robust recovers a constant gyro bias", "[robust][filter][bias]") {
 // that the innovations are large against their σ), the clipped heading update moves the heading less than
 // the unclipped one, and never by more than the disturbance's own heading change, atan(20 / 22.78) = 41.3°.
 // (c) With the disturbance gate (the step takes |m| from 47.06 to 51.13 uT and the dip from 61.0° to 53.6°:
-// mag_norm_tol 2 uT, mag_dip_tol 0.05 rad) and a confirmation delay, the step is rejected and the heading
-// stays within 1° of the undisturbed run.
+// mag_norm_tol 2 uT, mag_dip_tol 0.05 rad), a confirmation delay and no acceptance of a new field
+// (mag_new_time 0), the step is rejected and the heading stays within 1° of the undisturbed run. (d) With
+// the default acceptance of a steady new field after mag_new_time = 5 s, the 20 s step becomes the
+// reference: the heading follows it by more than half of its heading change.
 TEST_CASE("robust: a magnetic disturbance moves only the heading, bounded by the clip, rejected by the gate",
           "[robust][filter][disturbance]") {
   SyntheticSpec spec;
@@ -136,7 +138,10 @@ TEST_CASE("robust: a magnetic disturbance moves only the heading, bounded by the
   double yaw_clip, tilt_clip, yaw_free, tilt_free, yaw_gate, tilt_gate;
   worst({{"mag_inflation", 0.0}}, yaw_clip, tilt_clip);
   worst({{"mag_inflation", 0.0}, {"mag_clip", 0.0}}, yaw_free, tilt_free);
-  worst({{"mag_norm_tol", 2.0}, {"mag_dip_tol", 0.05}, {"mag_confirm", 0.5}}, yaw_gate, tilt_gate);
+  worst({{"mag_norm_tol", 2.0}, {"mag_dip_tol", 0.05}, {"mag_confirm", 0.5}, {"mag_new_time", 0.0}}, yaw_gate,
+        tilt_gate);
+  double yaw_new, tilt_new;
+  worst({{"mag_norm_tol", 2.0}, {"mag_dip_tol", 0.05}, {"mag_inflation", 0.0}}, yaw_new, tilt_new);
   INFO("heading moved: clipped " << yaw_clip << ", unclipped " << yaw_free << ", gated " << yaw_gate
                                  << " deg; tilt moved " << tilt_clip << " / " << tilt_free << " / " << tilt_gate);
   CHECK(tilt_clip < 0.05);
@@ -145,6 +150,9 @@ TEST_CASE("robust: a magnetic disturbance moves only the heading, bounded by the
   CHECK(yaw_clip < yaw_free);
   CHECK(yaw_free < std::atan(20.0 / 22.78236) * kDeg + 0.5);
   CHECK(yaw_gate < 1.0);
+  INFO("new field accepted: heading moved " << yaw_new << " deg");
+  CHECK(yaw_new > 0.5 * std::atan(20.0 / 22.78236) * kDeg);
+  CHECK(tilt_new < 0.05);
 }
 
 // External acceleration: a horizontal 3 m/s² oscillation at 1 Hz (walking-like). The world-frame low-pass
