@@ -220,11 +220,7 @@ TEST_CASE("robust below MichelObsF in every group of the development set", "[tyr
   resolve_graph(g, reg);
   RunOptions opt;
   opt.output_dir = temp_dir("robust-dev-out");
-  opt.quiet = true;
-  std::FILE *devnull = std::fopen("/dev/null", "w");
-  opt.out = devnull;
   const RunSummary s = run_graph(g, opt);
-  std::fclose(devnull);
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 84);
   // Groups of each recording from the manifest: user, device, mag_perturbation, motion.
