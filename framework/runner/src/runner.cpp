@@ -551,7 +551,9 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   auto interrupted = [&] { return opt.interrupt && opt.interrupt->load(); };
   std::vector<uint8_t> ran(jobs.size(), 0);
   Progress progress(jobs.size() - resumed, opt.log);
-  // Jobs run recording by recording (the order of `order`), each recording held from its first job to its last.
+  // Jobs run a few recordings at a time: a chunk's recordings are read in parallel, its jobs run on the pool,
+  // and each recording is released after its last job. Memory holds about `chunk` recordings, whatever their
+  // number; reading stays parallel.
   std::vector<std::size_t> order(jobs.size());
   for (std::size_t k = 0; k < jobs.size(); ++k) order[k] = k;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return jobs[a].item < jobs[b].item; });
@@ -562,12 +564,17 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
     std::vector<std::size_t> only_stats;
     for (std::size_t i = 0; i < items.size(); ++i)
       if (needed[i] && !pool.expected(i)) only_stats.push_back(i);
-    parallel_for(only_stats.size(), threads, [&](std::size_t n) { pool.expect(only_stats[n]), pool.acquire(only_stats[n]), pool.release(only_stats[n]); });
+    parallel_for(only_stats.size(), threads, [&](std::size_t n) {
+      pool.expect(only_stats[n]);
+      pool.acquire(only_stats[n]);
+      pool.release(only_stats[n]);
+    });
   }
-  if (!opt.isolate) {
-    parallel_for(order.size(), threads, [&](std::size_t n) {
-      const std::size_t k = order[n];
-      if (done[k]) return;
+  const unsigned workers = threads ? threads : std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t chunk = std::max<std::size_t>(2, 2 * static_cast<std::size_t>(workers));
+  auto run_in_process = [&](const std::vector<std::size_t> &ks) {
+    parallel_for(ks.size(), threads, [&](std::size_t n) {
+      const std::size_t k = ks[n];
       if (interrupted()) {
         pool.release(jobs[k].item);
         return;
@@ -580,31 +587,26 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
       sum.files.insert(sum.files.end(), files.begin(), files.end());
       progress.step();
     });
-  } else {
-    // Each job in a child process (forked from this single thread: no other thread runs here), so that a
-    // plugin that crashes, aborts or hangs costs only its own job.
-    // The parent reads each recording before the first child that needs it is forked (the children inherit it)
-    // and releases it once the last such child has ended.
-    IsolatedPool children(threads ? threads : std::max(1u, std::thread::hardware_concurrency()), opt.job_timeout_s);
-    children.run(order.size(),
+  };
+  // Each job in a child process (forked from this single thread: no other thread runs here), so that a
+  // plugin that crashes, aborts or hangs costs only its own job. The chunk's recordings are read before the
+  // children are forked (they inherit them).
+  IsolatedPool children(workers, opt.job_timeout_s);
+  auto run_isolated = [&](const std::vector<std::size_t> &ks) {
+    children.run(ks.size(),
              [&](std::size_t n) {
-               const std::size_t k = order[n];
-               if (done[k]) return false;
-               if (interrupted()) {
-                 pool.release(jobs[k].item);
-                 return false;
-               }
-               pool.acquire(jobs[k].item);  // read now, in the parent
-               return true;
+               if (!interrupted()) return true;
+               pool.release(jobs[ks[n]].item);
+               return false;
              },
              [&](std::size_t n, std::string &payload) {
                JobResult r;
                std::vector<std::string> files;
-               execute(jobs[order[n]], r, files);
+               execute(jobs[ks[n]], r, files);
                payload = job_to_json(r, files);
              },
              [&](std::size_t n, const IsolatedPool::Outcome &o) {
-               const std::size_t k = order[n];
+               const std::size_t k = ks[n];
                pool.release(jobs[k].item);
                JobResult &res = sum.jobs[k];
                ran[k] = 1;
@@ -631,6 +633,26 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
                }
                progress.step();
              });
+  };
+  for (std::size_t begin = 0; begin < order.size();) {
+    // The next chunk: the jobs (not resumed) of the next `chunk` recordings.
+    std::vector<std::size_t> ks, chunk_items;
+    std::size_t end = begin;
+    for (; end < order.size(); ++end) {
+      const std::size_t item = jobs[order[end]].item;
+      if (chunk_items.empty() || chunk_items.back() != item) {
+        if (chunk_items.size() == chunk) break;
+        chunk_items.push_back(item);
+      }
+      if (!done[order[end]]) ks.push_back(order[end]);
+    }
+    begin = end;
+    if (ks.empty()) continue;
+    parallel_for(chunk_items.size(), threads, [&](std::size_t n) {
+      if (pool.expected(chunk_items[n]) && !interrupted()) pool.acquire(chunk_items[n]);
+    });
+    if (opt.isolate) run_isolated(ks);
+    else run_in_process(ks);
   }
   std::size_t not_run = 0;
   for (std::size_t k = 0; k < jobs.size(); ++k)
