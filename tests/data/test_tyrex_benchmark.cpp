@@ -187,8 +187,8 @@ TEST_CASE("the smartphone benchmark matches the reference on every recording at 
 }
 
 // 40 Hz (the sensors held onto a coarser grid; dt = 1/rate): the filters the reference scored at that rate,
-// every cell but one: MichelEkfF's yaw on Guillaume_iPhone4S_Dist_BackPocket, 0.113° off (asserted at most
-// 0.12°, open; see the gated filters in the 10 and 2 Hz test below).
+// every cell. (MichelEkfF's yaw on Guillaume_iPhone4S_Dist_BackPocket was 0.113° off while the gate's timers
+// used exact steps; with the reference's steps, Recording::step_s, it agrees.)
 TEST_CASE("the smartphone benchmark matches the reference on every recording at 40 Hz", "[tyrex][benchmark]") {
   const std::string filters = filters_of({"Madgwick", "Mahony", "Fourati", "Ekf", "MichelEkfF", "MichelObsF"});
   const RunSummary s = run_variant("benchmark.yaml", "tyrex-40", "vars: {RATE: \"40\"}\n" + filters);
@@ -197,29 +197,30 @@ TEST_CASE("the smartphone benchmark matches the reference on every recording at 
   compare(s, "40", "own/own/own", 0.1, c);
   INFO(c.outside.str());
   CHECK(c.cells == 4 * 6 * benchmark().recordings);
+  CHECK(c.within == c.cells);
   INFO("worst " << c.worst << " (" << c.worst_where << ")");
-  const bool dev = benchmark().recordings == 84;
-  CHECK(c.within + (dev ? 1 : 0) == c.cells);
-  CHECK(c.worst <= (dev ? 0.12 : 0.1));
-  if (dev) CHECK(c.worst_where == "MichelEkfF Guillaume_iPhone4S_Dist_BackPocket yaw");
+  CHECK(c.worst <= 0.1);
 }
 
 // 10 and 2 Hz. The per-recording differences these rates had (Madgwick's up to 0.35° at 10 Hz and 4.4° at
 // 2 Hz, every filter) were the bad-frame mask: the reference's (interpNoValues) drops, for every bad mocap
 // frame, the next grid sample however far, and keeps the window's last sample; the tyrex input now builds
-// that mask (build_tyrex_recording). What is left, measured:
+// that mask (build_tyrex_recording). The gated filters' wait (2 s) and FIFO (3 s) compare sums of dt with the
+// bounds, ties at 10 and 2 Hz which the reference breaks by its dt's rounding (the differences of its grid on
+// the mocap clock, (first + tau) + k / f) and its per-entry age sums; the gate now takes those steps
+// (Recording::step_s, run_gated): MichelEkfF 72 -> 81 (10 Hz) and 77 -> 83 (2 Hz), MichelObsF 82 -> 83 and
+// 82 -> 84. What is left, measured:
 //  * 10 Hz, Guillaume_iPhone5_Dist_Swinging: the reference scores one sample (119.86 s) against its slerp with
 //    a lost frame's [0 0 0 0], a non-unit quaternion; it is not scored here: 0.100-0.105° of that recording's
-//    QAD, every filter, just outside 0.1°.
-//  * the gated filters (MichelEkfF, MichelObsF): their wait (2 s) and FIFO (3 s) compare sums of dt with the
-//    bounds, ties at 10 and 2 Hz which the reference breaks by its dt's rounding (diff of the grid on the mocap
-//    clock, first + k/f) and its per-entry age sums, the gate here by exact steps. Measured with a temporary
-//    switch (the gate's dt and ages computed so, FIFO entries leaving when their age sum exceeds 3 s): MichelEkfF
-//    81 (10 Hz) and 83 (2 Hz) of 84, MichelObsF 83 and 84, and 40 Hz without the exception above; with the
-//    colon computed from both ends, as MATLAB does, worse (77, 81; 82, 82). Not done yet.
-// Asserted: every filter's mean over the recordings, and the per-recording agreement as floors that catch a
-// regression (measured: 10 Hz Madgwick 83, Mahony 83, Fourati 83, Ekf 83, MichelEkfF 72, MichelObsF 82 of 84;
-// 2 Hz 84, 84, 84, 84, 77, 82; before the mask 77, 70, 73, 79, 69, 78 and 22, 27, 25, 27, 29, 26).
+//    QAD, every filter, just outside 0.1° (Mahony's 0.1003). Hence 83 of 84 for every filter at 10 Hz but
+//    MichelEkfF.
+//  * MichelEkfF at 10 Hz, two more recordings (Guillaume_iPhone4S_Dist_Swinging yaw 0.58°, _Phoning 0.16°),
+//    and at 2 Hz one (Guillaume_Nexus5_Dist_BackPocket yaw 0.78°): open (the EKF variant's replay, whose
+//    repeat of the oldest sample runs the filter's clock ahead, is the likeliest place).
+// Asserted: every filter's mean over the recordings, and the per-recording agreement (all four scores within
+// 0.1°); where it is complete (84: at 2 Hz every filter but MichelEkfF) that is every cell, as at 100 Hz, and
+// elsewhere a floor at the measured count that catches a regression (10 Hz 83, 83, 83, 83, 81, 83; 2 Hz 84,
+// 84, 84, 84, 83, 84; before the mask 77, 70, 73, 79, 69, 78 and 22, 27, 25, 27, 29, 26).
 TEST_CASE("the smartphone benchmark at 10 and 2 Hz: the reference's means, and the per-recording agreement reached",
           "[tyrex][benchmark]") {
   if (benchmark().recordings != 84) {
@@ -228,8 +229,8 @@ TEST_CASE("the smartphone benchmark at 10 and 2 Hz: the reference's means, and t
   }
   const std::vector<std::string> labels = {"Madgwick", "Mahony", "Fourati", "Ekf", "MichelEkfF", "MichelObsF"};
   const std::map<std::string, std::map<std::string, std::size_t>> floors = {
-      {"10", {{"Madgwick", 83}, {"Mahony", 83}, {"Fourati", 83}, {"Ekf", 83}, {"MichelEkfF", 72}, {"MichelObsF", 82}}},
-      {"2", {{"Madgwick", 84}, {"Mahony", 84}, {"Fourati", 84}, {"Ekf", 84}, {"MichelEkfF", 77}, {"MichelObsF", 82}}}};
+      {"10", {{"Madgwick", 83}, {"Mahony", 83}, {"Fourati", 83}, {"Ekf", 83}, {"MichelEkfF", 81}, {"MichelObsF", 83}}},
+      {"2", {{"Madgwick", 84}, {"Mahony", 84}, {"Fourati", 84}, {"Ekf", 84}, {"MichelEkfF", 83}, {"MichelObsF", 84}}}};
   // |mean - reference mean| over the 84, deg: measured at most 0.002 for the ungated filters and 0.02
   // (10 Hz) and 0.032 (2 Hz) for MichelEkfF.
   const std::map<std::string, double> mean_bound = {{"10", 0.03}, {"2", 0.05}};

@@ -22,6 +22,9 @@ void check_recording(const Recording &r) {
   if (!r.score_mask.empty() && r.score_mask.size() != n)
     throw Error(r.name + ": score mask of " + std::to_string(r.score_mask.size()) + " for " + std::to_string(n) +
                 " samples");
+  if (!r.step_s.empty() && r.step_s.size() != n)
+    throw Error(r.name + ": " + std::to_string(r.step_s.size()) + " step durations for " + std::to_string(n) +
+                " samples");
   for (std::size_t i = 1; i < n; ++i)
     if (r.samples[i].t_ns <= r.samples[i - 1].t_ns)
       throw Error(r.name + ": sample " + std::to_string(i) + ": time does not increase");

@@ -13,6 +13,7 @@ double norm(const att_vec3 &v) { return std::sqrt(v.x * v.x + v.y * v.y + v.z * 
 struct Entry {
   std::size_t index;                // the sample
   std::vector<unsigned char> state; // before or after its update, as GateOptions::buffer says
+  double age_s = 0.0;               // with step_s: the sum of the steps since it entered, its own included
 };
 
 std::string where(const std::vector<att_sample> &samples, std::size_t i) {
@@ -30,9 +31,17 @@ bool unit(const att_output &o) {
 }  // namespace
 
 FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sample> &samples,
-                                    std::vector<att_output> &outputs, const GateOptions &opt) {
+                                    std::vector<att_output> &outputs, const GateOptions &opt,
+                                    const std::vector<double> &step_s) {
   FilterInstance::RunStatus st;
   outputs.assign(samples.size(), make_output());
+  if (!step_s.empty() && step_s.size() != samples.size()) {
+    st.ok = false;
+    st.message = std::string(f.desc().id) + ": " + std::to_string(step_s.size()) + " step durations for " +
+                 std::to_string(samples.size()) + " samples";
+    return st;
+  }
+  const bool given_steps = !step_s.empty();
   att_filter *raw = f.raw();
   const att_ext_state *ext = nullptr;
   if (opt.replay) {
@@ -75,7 +84,8 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
     att_sample s = samples[i];
     const bool has_mag = (s.valid & ATT_S_MAG) != 0;
     if (has_mag && !(reference > 0)) reference = norm(s.mag);
-    const double dt = i ? static_cast<double>(samples[i].t_ns - samples[i - 1].t_ns) * 1e-9 : 0.0;
+    const double dt = given_steps ? (i ? step_s[i] : 0.0)
+                                  : i ? static_cast<double>(samples[i].t_ns - samples[i - 1].t_ns) * 1e-9 : 0.0;
     bool use = true;
     if (has_mag) {
       const bool detected = !(std::fabs(norm(s.mag) - reference) < opt.threshold_uT);
@@ -110,6 +120,9 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
       for (std::size_t k = 0; k < opt.replay_params.size(); ++k) f.set_param(opt.replay_params[k].first, normal[k]);
     }
     const bool replayed_now = opt.replay && prev_use && !use && last_replayed != kNone;
+    // The step the buffer's ages advance by (with step_s): the current one, or, when the replay overwrites the
+    // current sample, the last replayed one's (the authors' EKF variant's loop overwrites its dT as well).
+    const double age_step = given_steps && replayed_now && opt.replay_overwrites_current ? step_s[last_replayed] : dt;
     prev_use = use;
     if (replayed_now && opt.replay_overwrites_current) {
       // The authors' EKF variant: its replay loop leaves the last replayed sample's data in the variables the
@@ -125,7 +138,7 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
     last_replayed = kNone;
     s.t_ns += shift_ns;
     if (!use) s.valid &= ~static_cast<uint32_t>(ATT_S_MAG);
-    Entry e{i, {}};
+    Entry e{i, {}, 0.0};
     if (opt.replay && opt.buffer == GateOptions::Buffer::kBefore) {
       const att_result r = save(e.state);
       if (r < 0) return fail(i, r, "saving the state");
@@ -153,9 +166,20 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
       // f Hz. (An entry of age exactly replay_s leaves: with it, the 2 Hz benchmark's gated EKF agrees with the
       // reference on 23 of the 84 development recordings instead of 29, and its mean moves 0.6° further off.)
       buffer.push_back(std::move(e));
-      while (!buffer.empty() &&
-             static_cast<double>(samples[i].t_ns - samples[buffer.front().index].t_ns) * 1e-9 >= opt.replay_s - 1e-9)
-        buffer.pop_front();
+      if (given_steps) {
+        // The reference's FIFO, to the rounding: each entry's age is the running sum in double of the steps
+        // since it entered, its own included (it enters with age 0, then every entry's age grows by the
+        // current step); an entry leaves once its age exceeds replay_s. On a grid the sums tie with replay_s
+        // (and wait_s) at 10 and 2 Hz, and their rounding decides as in the reference: with it MichelEkfF
+        // agrees on 81 instead of 72 of the 84 development recordings at 10 Hz, 83 instead of 77 at 2 Hz. (Not
+        // counting an entry's own step, one more entry at each tie, gives about 50 at both rates.)
+        for (Entry &b : buffer) b.age_s += age_step;
+        while (!buffer.empty() && buffer.front().age_s > opt.replay_s) buffer.pop_front();
+      } else {
+        while (!buffer.empty() &&
+               static_cast<double>(samples[i].t_ns - samples[buffer.front().index].t_ns) * 1e-9 >= opt.replay_s - 1e-9)
+          buffer.pop_front();
+      }
     }
   }
   st.processed = samples.size();

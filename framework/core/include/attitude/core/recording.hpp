@@ -19,6 +19,11 @@ struct Recording {
   std::vector<att_sample> samples;   // strictly increasing t_ns, ready for att_filter.update_batch
   std::vector<Quat> truth;           // q_world_from_body per sample; NaN components where unknown
   std::vector<uint8_t> score_mask;   // 1 = sample is scored (e.g. BROAD's movement phases)
+  // The duration of each sample's step in seconds (step_s[0] = 0, step_s[k] = the time from sample k-1 to k),
+  // as the recording's reference implementation computes it, for the timers of the magnetometer gate
+  // (run_gated). Empty = from t_ns. The smartphone pipeline sets the differences of its estimate times in
+  // double (grid + offset), whose rounding breaks the gate's ties at 10 and 2 Hz as the reference's does.
+  std::vector<double> step_s;
   std::map<std::string, std::string> info;  // dataset, license, citation, groups, ...
   std::vector<std::string> warnings;        // what the reader or pipeline repaired or dropped, with counts
 

@@ -45,7 +45,14 @@ struct GateOptions {
 
 // Runs all samples through the filter one by one with the gating above. Errors (including a filter without
 // the state extension when replay is on) stop the run and are reported like FilterInstance::run's.
+//
+// step_s (Recording::step_s): each sample's step in seconds (step_s[0] unused), one per sample, or empty.
+// Given, the wait timer sums these steps and each buffered sample has an age, the running sum of the steps
+// since it entered (its own included), and leaves once the age exceeds replay_s: the reference's FIFO, whose
+// ties with wait_s and replay_s on a grid its rounding decides. Empty, the steps come from t_ns and a
+// sample leaves once it is replay_s older than the current one (to 1 ns).
 FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sample> &samples,
-                                    std::vector<att_output> &outputs, const GateOptions &options);
+                                    std::vector<att_output> &outputs, const GateOptions &options,
+                                    const std::vector<double> &step_s = {});
 
 }  // namespace attitude
