@@ -137,3 +137,44 @@ TEST_CASE("Renaudin's QSF windows and the norm gates flag disturbed samples", "[
   CHECK((t[30].valid & ATT_S_QSF_MAG) == 0);  // |m| = 33.5 uT: 13.6 uT below... plus 20 -> outside
   CHECK((t[31].valid & ATT_S_QSF_MAG));
 }
+
+// The step durations a recording may carry (Recording::step_s, the smartphone benchmark's reference steps):
+// the wait timer sums those, not the differences of t_ns. At 10 Hz the magnetometer comes back 20 samples
+// (2.0 s) after the last detection; with steps of 0.09 s the sum reaches 2 s after 23 (22 x 0.09 = 1.98).
+TEST_CASE("the gate's wait timer sums the recording's steps when it carries them", "[gate]") {
+  SyntheticSpec spec;
+  spec.q0 = from_euler_zyx(0.4, 0.05, -0.1);
+  spec.duration_s = 6;
+  spec.rate_hz = 10;
+  // One disturbed sample, at 1.0 s: |m| 40 uT off.
+  spec.mag_disturbance = [](double t) { return std::fabs(t - 1.0) < 0.01 ? Vec3(0.0, 0.0, -40.0) : Vec3::Zero(); };
+  const Recording r = synthesize(spec);
+  const double ref = to_vec(r.samples[0].mag).norm();
+  std::size_t disturbed = r.samples.size();
+  for (std::size_t i = 0; i < r.samples.size(); ++i)
+    if (std::fabs(to_vec(r.samples[i].mag).norm() - ref) > 15.0) disturbed = std::min(disturbed, i);
+  REQUIRE(disturbed == 10);
+  auto first_used_after = [&](const std::vector<double> &steps) {
+    FilterInstance f = make_filter("madgwick", {{"beta", 0.1}, {"zeta", 0.0}});
+    f.initialize();
+    std::vector<att_output> outs;
+    GateOptions g;
+    g.reference_norm_uT = ref;
+    g.replay = false;
+    const auto st = run_gated(f, r.samples, outs, g, steps);
+    INFO(st.message);
+    REQUIRE(st.ok);
+    for (std::size_t i = disturbed; i < outs.size(); ++i)
+      if (!(outs[i].status & ATT_ST_MAG_REJECTED)) return i;
+    return outs.size();
+  };
+  CHECK(first_used_after({}) == disturbed + 20);
+  CHECK(first_used_after(std::vector<double>(r.samples.size(), 0.09)) == disturbed + 23);
+  // A steps vector of the wrong size is an error naming the counts.
+  FilterInstance f = make_filter("madgwick");
+  f.initialize();
+  std::vector<att_output> outs;
+  const auto st = run_gated(f, r.samples, outs, GateOptions{}, std::vector<double>(3, 0.1));
+  CHECK_FALSE(st.ok);
+  CHECK_THAT(st.message, Contains("3 step durations for"));
+}
