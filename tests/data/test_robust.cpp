@@ -175,27 +175,6 @@ TEST_CASE("robust and the filters outside the benchmark on the six phone recordi
   SUCCEED(table.str());
 }
 
-namespace {
-
-// Splits a CSV line (no quoted commas in the manifest; the reference's quoted names are kept whole).
-std::vector<std::string> csv_fields(const std::string &line) {
-  std::vector<std::string> f;
-  std::string cur;
-  bool quoted = false;
-  for (char ch : line) {
-    if (ch == '"') quoted = !quoted;
-    else if (ch == ',' && !quoted) {
-      f.push_back(cur);
-      cur.clear();
-    } else {
-      cur += ch;
-    }
-  }
-  f.push_back(cur);
-  return f;
-}
-
-}  // namespace
 
 // The development set (tools/dev-datasets.sh): robust at its defaults against MichelObsF's reference scores
 // (MichelObsExtmagWtRep, 100 Hz, own calibration) in every group of the manifest. Measured: mean 5.195

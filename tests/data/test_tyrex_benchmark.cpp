@@ -58,19 +58,7 @@ const std::map<std::string, RefRow> &reference() {
     std::string line;
     std::getline(in, line);  // header
     while (std::getline(in, line)) {
-      std::vector<std::string> f;
-      std::string cur;
-      bool quoted = false;
-      for (char ch : line) {
-        if (ch == '"') quoted = !quoted;
-        else if (ch == ',' && !quoted) {
-          f.push_back(cur);
-          cur.clear();
-        } else {
-          cur += ch;
-        }
-      }
-      f.push_back(cur);
+      const std::vector<std::string> f = test::csv_fields(line);
       if (f.size() != 14) continue;
       m[f[0] + "|" + f[6] + "|" + f[7] + "|" + f[8]] = {std::stod(f[9]), std::stod(f[10]), std::stod(f[11]),
                                                          std::stod(f[12]), std::stoul(f[13])};

@@ -44,6 +44,23 @@ std::string tyrex_dev() {
   return fs::is_regular_file(root / "manifest.csv", ec) ? root.string() : std::string();
 }
 
+std::vector<std::string> csv_fields(const std::string &line) {
+  std::vector<std::string> f;
+  std::string cur;
+  bool quoted = false;
+  for (char ch : line) {
+    if (ch == '"') quoted = !quoted;
+    else if (ch == ',' && !quoted) {
+      f.push_back(cur);
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  f.push_back(cur);
+  return f;
+}
+
 std::string dataset_file(const std::string &relative) {
   const std::string d = datasets();
   if (d.empty()) throw Error("shared datasets not found");

@@ -25,6 +25,9 @@ std::string dataset_file(const std::string &relative);
 // (<attitude cache>/tyrex-dev/tyrex; CTest's "dev-set: unpack" fixture runs the script first), or "" if it is
 // not there (no archive in the shared datasets).
 std::string tyrex_dev();
+// The fields of one CSV line: split at commas outside double quotes, the quotes dropped (the reference
+// scores quote the algorithm names that contain commas).
+std::vector<std::string> csv_fields(const std::string &line);
 // The folder the built test plugins (misbehaving ones included) are in.
 std::string test_plugin_dir();
 std::string source_dir();
