@@ -14,6 +14,8 @@ struct Entry {
   std::size_t index;                // the sample
   std::vector<unsigned char> state; // before or after its update, as GateOptions::buffer says
   double age_s = 0.0;               // with step_s: the sum of the steps since it entered, its own included
+  att_sample fed{};                 // the sample as the filter got it: its time on the filter's clock, its data
+  int64_t fed_dt_ns = 0;            // the step the filter's clock advanced by for it (0 for the first sample)
 };
 
 std::string where(const std::vector<att_sample> &samples, std::size_t i) {
@@ -71,9 +73,20 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
 
   double reference = opt.reference_norm_uT;
   // repeat_oldest: every replay applies the oldest buffered sample once more; at the ABI time must
-  // increase, so from then on the filter's clock runs ahead by that sample's period (outputs keep the
-  // recording's times).
+  // increase, so from then on the filter's clock runs ahead of the recording's (outputs keep the recording's
+  // times). shift_ns is the filter's clock minus the recording's.
   int64_t shift_ns = 0;
+  // With buffer: after and repeat_oldest (the authors' EKF variant), the replay applies each buffered sample
+  // with the step it got when first processed, from the restored state's own time: the reference's FIFO keeps
+  // each sample's dT and its replay applies it, the repeated oldest one included. (Shifting by the oldest
+  // sample's period from the recording's times instead gives the repeated sample one period plus the shifts
+  // of the replays between its saving and this replay: two periods when a second perturbation starts within
+  // replay_s of a replay. MichelEkfF then differs from the reference by 0.16° and 0.58° in yaw on
+  // Guillaume_iPhone4S_Dist_Phoning and _Swinging at 10 Hz.)
+  const bool own_steps = opt.buffer == GateOptions::Buffer::kAfter && opt.repeat_oldest;
+  int64_t fed_prev_ns = 0;    // the last time the filter got (its clock)
+  bool have_fed = false;
+  int64_t replay_end_ns = 0;  // the filter's clock after this step's replay
   double since = opt.wait_s;  // time since the last detection; starts expired
   bool prev_use = true;
   bool initialised = false;  // the filter has output an attitude
@@ -102,13 +115,22 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
       // replay continues from the next one (time must increase at the ABI, so a sample cannot be applied
       // twice as the authors' EKF variant does).
       const bool skip_oldest = opt.buffer == GateOptions::Buffer::kAfter && !opt.repeat_oldest;
-      if (opt.buffer == GateOptions::Buffer::kAfter && opt.repeat_oldest && buffer.front().index > 0)
-        shift_ns += samples[buffer.front().index].t_ns - samples[buffer.front().index - 1].t_ns;
+      int64_t clock = buffer.front().fed.t_ns;  // the restored state's time (after mode: the oldest's)
       for (std::size_t b = skip_oldest ? 1 : 0; b < buffer.size(); ++b) {
         const Entry &e = buffer[b];
         last_replayed = e.index;
-        att_sample past = samples[e.index];
-        past.t_ns += shift_ns;
+        // replay_overwrites_current: the reference's FIFO keeps the data each step used, so the entry of a
+        // replay's current sample holds the data (gyr, acc, dT) of the sample replayed last then, and a later
+        // replay applies those (with the recording's data instead the 2 Hz benchmark's MichelEkfF moves by
+        // 0.9° in QAD on Guillaume_Nexus5_Dist_BackPocket).
+        att_sample past = opt.replay_overwrites_current ? e.fed : samples[e.index];
+        if (own_steps) {
+          clock += e.fed_dt_ns;
+          past.t_ns = clock;
+        } else {
+          past.t_ns = samples[e.index].t_ns + shift_ns;
+        }
+        replay_end_ns = past.t_ns;
         past.valid &= ~static_cast<uint32_t>(ATT_S_MAG);
         // The buffer keeps each sample's state as it was first computed: a replay does not rewrite it (as the
         // authors' FIFO; rewriting it with the replayed states moves two of the 84 development recordings by
@@ -120,6 +142,8 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
       for (std::size_t k = 0; k < opt.replay_params.size(); ++k) f.set_param(opt.replay_params[k].first, normal[k]);
     }
     const bool replayed_now = opt.replay && prev_use && !use && last_replayed != kNone;
+    Entry e{i, {}, 0.0};
+    const int64_t last_replayed_dt = replayed_now ? buffer.back().fed_dt_ns : 0;
     // The step the buffer's ages advance by (with step_s): the current one, or, when the replay overwrites the
     // current sample, the last replayed one's (the authors' EKF variant's loop overwrites its dT as well).
     const double age_step = given_steps && replayed_now && opt.replay_overwrites_current ? step_s[last_replayed] : dt;
@@ -135,10 +159,20 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
       s.valid = (s.valid & ~static_cast<uint32_t>(ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG)) |
                 (last.valid & static_cast<uint32_t>(ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG));
     }
+    if (replayed_now && own_steps) {
+      // The current step follows the replay by its own step, or with replay_overwrites_current by the last
+      // replayed sample's (the reference's overwritten dT); the clock then keeps that offset.
+      const int64_t step = opt.replay_overwrites_current ? last_replayed_dt : samples[i].t_ns - samples[i - 1].t_ns;
+      shift_ns = replay_end_ns + step - samples[i].t_ns;
+    }
+    if (replayed_now) fed_prev_ns = replay_end_ns;  // the filter's clock is at the replay's end
     last_replayed = kNone;
     s.t_ns += shift_ns;
+    e.fed = s;
+    e.fed_dt_ns = have_fed ? s.t_ns - fed_prev_ns : 0;
+    fed_prev_ns = s.t_ns;
+    have_fed = true;
     if (!use) s.valid &= ~static_cast<uint32_t>(ATT_S_MAG);
-    Entry e{i, {}, 0.0};
     if (opt.replay && opt.buffer == GateOptions::Buffer::kBefore) {
       const att_result r = save(e.state);
       if (r < 0) return fail(i, r, "saving the state");
