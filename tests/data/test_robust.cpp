@@ -119,20 +119,7 @@ TEST_CASE("robust and the filters outside the benchmark on the six phone recordi
                            "/configs/tyrex/benchmark.yaml\nfilters:\n  - {plugin: robust}\n  - {plugin: vqf}\n"
                            "  - {plugin: mekf}\n  - {plugin: martin}\n  - {plugin: triad}\n  - {plugin: gyro}\n"
                            "  - {plugin: c_complementary}\n";
-  const std::string path = temp_dir("robust-phones") + "/graph.yaml";
-  {
-    std::FILE *fp = std::fopen(path.c_str(), "w");
-    REQUIRE(fp);
-    std::fputs(yaml.c_str(), fp);
-    std::fclose(fp);
-  }
-  Graph g = parse_graph(path);
-  PluginRegistry reg;
-  reg.scan({ATTITUDE_TEST_BUILD_PLUGIN_DIR});
-  resolve_graph(g, reg);
-  RunOptions opt;
-  opt.output_dir = temp_dir("robust-phones-out");
-  const RunSummary s = run_graph(g, opt);
+  const RunSummary s = run_graph_text("robust-phones", yaml);
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 6);
   // MichelObsF (the authors' gated observer, MichelObsExtmagWtRep in reference_scores.csv, 100 Hz, own
@@ -187,19 +174,8 @@ TEST_CASE("robust below MichelObsF in every group of the development set", "[tyr
   }
   setenv("ATTITUDE_DATASETS", datasets().c_str(), 1);
   setenv("TYREX_ROOT", dev.c_str(), 1);
-  const std::string path = temp_dir("robust-dev") + "/graph.yaml";
-  {
-    std::ofstream out(path);
-    out << "experiment: robust-dev\nbase: " << source_dir() << "/configs/tyrex/benchmark.yaml\nfilters:\n"
-        << "  - {plugin: robust}\n";
-  }
-  Graph g = parse_graph(path);
-  PluginRegistry reg;
-  reg.scan({ATTITUDE_TEST_BUILD_PLUGIN_DIR});
-  resolve_graph(g, reg);
-  RunOptions opt;
-  opt.output_dir = temp_dir("robust-dev-out");
-  const RunSummary s = run_graph(g, opt);
+  const RunSummary s = run_graph_text("robust-dev", "experiment: robust-dev\nbase: " + source_dir() +
+                                                       "/configs/tyrex/benchmark.yaml\nfilters:\n  - {plugin: robust}\n");
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 84);
   // Groups of each recording from the manifest: user, device, mag_perturbation, motion.

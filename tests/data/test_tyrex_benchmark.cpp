@@ -83,17 +83,8 @@ const std::map<std::string, std::string> &algorithm_names() {
 RunSummary run_variant(const std::string &base, const std::string &name, const std::string &extra) {
   setenv("ATTITUDE_DATASETS", test::datasets().c_str(), 1);
   setenv("TYREX_ROOT", benchmark().root.c_str(), 1);
-  const std::string dir = test::temp_dir(name);
-  const std::string path = dir + "/graph.yaml";
-  write_file_atomic(path, "base: " + test::source_dir() + "/configs/tyrex/" + base + "\nexperiment: " + name + "\n" + extra);
-  Graph g = parse_graph(path);
-  PluginRegistry reg;
-  reg.scan({ATTITUDE_TEST_BUILD_PLUGIN_DIR});
-  resolve_graph(g, reg);
-  RunOptions opt;
-  opt.output_dir = dir + "/out";
-  RunSummary s = run_graph(g, opt);
-  return s;
+  return test::run_graph_text(name, "base: " + test::source_dir() + "/configs/tyrex/" + base + "\nexperiment: " +
+                                        name + "\n" + extra);
 }
 
 struct Comparison {

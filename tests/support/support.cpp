@@ -1,6 +1,8 @@
 #include "support.hpp"
 
 #include <attitude/core/error.hpp>
+#include <attitude/io/table_writer.hpp>
+#include <attitude/runner/runner.hpp>
 #include <attitude/experiment/graph.hpp>
 
 #include <catch2/catch.hpp>
@@ -94,6 +96,19 @@ std::string temp_dir(const std::string &name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
+}
+
+RunSummary run_graph_text(const std::string &name, const std::string &yaml) {
+  const std::string dir = temp_dir(name);
+  const std::string path = dir + "/graph.yaml";
+  write_file_atomic(path, yaml);
+  Graph g = parse_graph(path);
+  PluginRegistry reg;
+  reg.scan({ATTITUDE_TEST_BUILD_PLUGIN_DIR});
+  resolve_graph(g, reg);
+  RunOptions opt;
+  opt.output_dir = dir + "/out";
+  return run_graph(g, opt);
 }
 
 att_init_info init_with_attitude(const Quat &q) {

@@ -3,6 +3,7 @@
 
 #include <attitude/core/recording.hpp>
 #include <attitude/core/rotation.hpp>
+#include <attitude/experiment/results.hpp>
 #include <attitude/hosting/filter_instance.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
 
@@ -40,6 +41,10 @@ FilterInstance make_filter(const std::string &id, const std::map<std::string, do
 // the filter had none). Fails the test if the run fails.
 std::vector<Quat> run_filter(FilterInstance &f, const Recording &r, const att_init_info *init = nullptr,
                              std::vector<att_output> *outputs = nullptr);
+
+// Writes `yaml` as <temp_dir(name)>/graph.yaml, resolves it against this build's plugins and runs it, the
+// results under <temp_dir(name)>/out.
+RunSummary run_graph_text(const std::string &name, const std::string &yaml);
 
 // A fresh folder for files a test writes (under the system temp folder, unique per process and name).
 std::string temp_dir(const std::string &name);
