@@ -30,6 +30,7 @@ inputs:
     window_s: [0, 120]
     skip_s: 5
     gaps: hold                     # the reference holds a sensor's last value across any gap (interp1 'previous')
+    lost_frames: as_reference      # a sample beside a lost mocap frame scored as the reference does (docs/graph.md)
     os_attitude: ${OS_REFERENCE}   # the OS quaternion corrected as the authors' code does
 
 filters:

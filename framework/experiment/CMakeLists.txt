@@ -4,6 +4,7 @@
 add_library(attitude_experiment STATIC
   src/graph.cpp
   src/results.cpp
+  src/selection.cpp
 )
 target_include_directories(attitude_experiment PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -170,6 +170,7 @@ int cmd_merge(const std::vector<std::string> &dirs, const std::string &output_di
   RunOptions opt;
   opt.output_dir = output_dir;
   const std::string out = output_dir_of(g, opt);
+  merged.selections = selection_records(g, merged);
   write_file_atomic(out + "/run.json", run_to_json(merged));
   merged.files.push_back(out + "/run.json");
   write_tables(g, merged, out, [](const std::string &text) { std::printf("%s\n", text.c_str()); });

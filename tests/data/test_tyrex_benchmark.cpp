@@ -189,9 +189,11 @@ TEST_CASE("the smartphone benchmark matches the reference on every recording at 
 // the mocap clock, (first + tau) + k / f) and its per-entry age sums; the gate now takes those steps
 // (Recording::step_s, run_gated): MichelEkfF 72 -> 81 (10 Hz) and 77 -> 83 (2 Hz), MichelObsF 82 -> 83 and
 // 82 -> 84. What is left, measured:
-//  * 10 Hz, Guillaume_iPhone5_Dist_Swinging: the reference scores one sample (119.86 s) against its slerp with
-//    a lost frame's [0 0 0 0], a non-unit quaternion; it is not scored here: 0.100-0.105° of that recording's
-//    QAD, every filter, just outside 0.1° (Mahony's 0.1003). Hence 83 of 84 for every filter at 10 Hz.
+//  * (Closed) 10 Hz, Guillaume_iPhone5_Dist_Swinging: the reference scores one sample (119.86 s) against its
+//    slerp with a lost frame's [0 0 0 0], the good neighbour scaled by sin((1 - u) pi / 2), and takes the QAD
+//    of that shorter quaternion (Euler angles normalised). Left out, it cost 0.100-0.105 deg of that
+//    recording's QAD, every filter; scored so (lost_frames: as_reference, Recording::truth_norm), every
+//    filter's four scores equal the reference's to its four printed decimals: 83 -> 84 at 10 Hz.
 //  * (Closed) MichelEkfF at 10 Hz on Guillaume_iPhone4S_Dist_Swinging (yaw 0.58°) and _Phoning (0.16°), at
 //    2 Hz on Guillaume_Nexus5_Dist_BackPocket (QAD 0.90°, yaw 0.78°): the EKF variant's replay. Each buffered
 //    sample is now replayed with the step it first got, from the restored state's time (the repeated oldest
@@ -199,19 +201,15 @@ TEST_CASE("the smartphone benchmark matches the reference on every recording at 
 //    entry of a replay's current sample holds the last replayed sample's data, as the reference's FIFO);
 //    MichelEkfF 81 -> 83 (10 Hz), 83 -> 84 (2 Hz), 100 and 40 Hz still 84.
 // Asserted: every filter's mean over the recordings, and the per-recording agreement (all four scores within
-// 0.1°); where it is complete (84: at 2 Hz every filter) that is every cell, as at 100 Hz, and
-// elsewhere a floor at the measured count that catches a regression (10 Hz 83, 83, 83, 83, 83, 83; 2 Hz 84,
-// 84, 84, 84, 84, 84; before the mask 77, 70, 73, 79, 69, 78 and 22, 27, 25, 27, 29, 26).
-TEST_CASE("the smartphone benchmark at 10 and 2 Hz: the reference's means, and the per-recording agreement reached",
+// 0.1°) on every recording, as at 100 Hz (before the mask 77, 70, 73, 79, 69, 78 at 10 Hz and 22, 27, 25, 27,
+// 29, 26 at 2 Hz).
+TEST_CASE("the smartphone benchmark at 10 and 2 Hz: the reference's means, and every recording within 0.1 deg",
           "[tyrex][benchmark]") {
   if (benchmark().recordings != 84) {
-    WARN("the floors are the development set's: skipped on the six recordings");
+    WARN("the mean bounds are the development set's: skipped on the six recordings");
     return;
   }
   const std::vector<std::string> labels = {"Madgwick", "Mahony", "Fourati", "Ekf", "MichelEkfF", "MichelObsF"};
-  const std::map<std::string, std::map<std::string, std::size_t>> floors = {
-      {"10", {{"Madgwick", 83}, {"Mahony", 83}, {"Fourati", 83}, {"Ekf", 83}, {"MichelEkfF", 83}, {"MichelObsF", 83}}},
-      {"2", {{"Madgwick", 84}, {"Mahony", 84}, {"Fourati", 84}, {"Ekf", 84}, {"MichelEkfF", 84}, {"MichelObsF", 84}}}};
   // |mean - reference mean| over the 84, deg: measured at most 0.002 for the ungated filters and 0.02
   // (10 Hz) and 0.032 (2 Hz) for MichelEkfF, 0.001 and 0.000 since its replay takes the steps and data each
   // sample first got.
@@ -238,7 +236,7 @@ TEST_CASE("the smartphone benchmark at 10 and 2 Hz: the reference's means, and t
         const double count = static_cast<double>(n);
         INFO("mean " << ours / count << " against " << theirs / count << "; " << within << " of 84 within 0.1");
         CHECK(std::fabs(ours - theirs) / count <= mean_bound.at(rate));
-        CHECK(within >= floors.at(rate).at(label));
+        CHECK(within == n);
       }
     }
   }

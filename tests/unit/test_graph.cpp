@@ -182,3 +182,43 @@ filters: [madgwick, madgwick]
 TEST_CASE("a missing graph file is an error naming it", "[graph]") {
   CHECK_THROWS_WITH(parse_graph("/nonexistent/graph.yaml"), Contains("/nonexistent/graph.yaml") && Contains("cannot read"));
 }
+
+TEST_CASE("select: the folds must be a property of every input's recordings; the metric must exist", "[graph][selection]") {
+  const std::string head = R"(experiment: t
+inputs:
+  - {type: broad, paths: [a.mat]}
+filters: [madgwick]
+sinks:
+  - type: metrics
+    metrics: [total_rmse]
+)";
+  auto p = problems_of(head + "    select: {by: user}\n", false);
+  REQUIRE(p.size() == 1);
+  CHECK_THAT(p[0], Contains("g.yaml:8:") &&
+                       Contains("sinks[0].select.by: 'user' is not a property of every input's recordings; expected one "
+                                "of: recording, input, dataset, group, condition"));
+  p = problems_of(head + "    select: {by: group, metric: qad}\n", false);
+  REQUIRE(p.size() == 1);
+  CHECK_THAT(p[0], Contains("sinks[0].select.metric: 'qad' is not a metric; expected one of: total_rmse"));
+  p = problems_of(head + "    select: {metric: total_rmse}\n", false);
+  REQUIRE(p.size() == 1);
+  CHECK_THAT(p[0], Contains("sinks[0].select.by: missing (the recording property that names the folds"));
+  p = problems_of(head + "    select: user\n", false);
+  REQUIRE(p.size() == 1);
+  CHECK_THAT(p[0], Contains("sinks[0].select: expected a mapping {by: PROPERTY, metric: METRIC}"));
+
+  Graph g = parse_graph_text(head + "    select: {by: group}\n", "g.yaml", "/graphs");
+  CHECK(g.sinks[0].select.by == "group");
+  CHECK(g.sinks[0].select.metric == "total_rmse");  // the sink's first metric
+  // Two inputs: only what both provide.
+  p = problems_of(R"(experiment: t
+inputs:
+  - {type: broad, paths: [a.mat]}
+  - {type: tyrex, root: /x, wmm: /w}
+filters: [madgwick]
+sinks:
+  - {type: metrics, select: {by: group}}
+)", false);
+  REQUIRE(p.size() == 1);
+  CHECK_THAT(p[0], Contains("expected one of: recording, input, dataset"));
+}

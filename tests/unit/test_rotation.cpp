@@ -101,3 +101,18 @@ TEST_CASE("yaw error wraps around +-180 degrees", "[math][metrics]") {
   CHECK(s.yaw_mean == Approx(2).margin(1e-9));
   CHECK(s.qad_mean == Approx(2).margin(1e-6));
 }
+
+// The QAD against a scaled truth: for q = g and a norm n = cos(a / 2), acos(2 n^2 - 1) = a exactly; the
+// Euler errors ignore the norm; n = 1 is the plain QAD.
+TEST_CASE("scores: the QAD against a truth of norm n (truth_norm), Euler errors unscaled", "[math][metrics]") {
+  const Quat g = axis_angle(30, Vec3(1, 2, 3).normalized());
+  CHECK(qad_scaled(g, g, std::cos(10.0 * kPi / 360.0)) == Approx(10.0 * kPi / 180.0).epsilon(1e-12));
+  CHECK(qad_scaled(g, axis_angle(35, Vec3(1, 2, 3).normalized()), 1.0) ==
+        Approx(qad(g, axis_angle(35, Vec3(1, 2, 3).normalized()))).epsilon(1e-15));
+  const std::vector<Quat> est = {g, g}, truth = {g, g};
+  const Scores s = score(est, truth, {}, {1.0, std::cos(20.0 * kPi / 360.0)});
+  REQUIRE(s.n == 2);
+  CHECK(s.qad_mean == Approx(10.0).epsilon(1e-9));  // (0 + 20) / 2
+  CHECK(s.yaw_mean == Approx(0).margin(1e-9));
+  CHECK(s.total_rmse == Approx(0).margin(1e-6));
+}

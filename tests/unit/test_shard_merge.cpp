@@ -84,6 +84,15 @@ struct Sweep {
                      << "  - {type: recording-stats, stats: [acc_norm_std, mag_norm_mean, duration_s], out: stats}\n";
     return p;
   }
+  // Madgwick's four betas and the gyro, chosen leaving one recording out (three folds).
+  std::string selection_graph() const {
+    const std::string p = dir + "/selection.yaml";
+    std::ofstream(p) << "experiment: selection\n"
+                     << "inputs:\n  - {name: synth, type: broad, paths: [\"${GRAPH_DIR}/rec*.csv\"]}\n"
+                     << "filters:\n  - {plugin: madgwick, params: {beta: [0.02, 0.05, 0.1, 0.2]}}\n  - gyro\n"
+                     << "sinks:\n  - {type: metrics, metrics: [total_rmse], out: scores, select: {by: recording}}\n";
+    return p;
+  }
 };
 
 Graph load(const std::string &path) {
@@ -301,4 +310,37 @@ TEST_CASE("the CLI: run --shard and merge give the unsharded tables, merge exits
   CHECK_FALSE(fs::exists(sw.dir + "/m2"));
   CHECK(run_cli("run -q --shard 3/3 " + graph, &err) == 2);
   CHECK_THAT(err, Contains("--shard 3/3: expected K/N with 0 <= K < N"));
+}
+
+// A cross-validated selection is computed from the jobs' scores alone, so the merged shards give its
+// tables byte for byte, and run.json records the rule and its folds (three recordings: three folds).
+TEST_CASE("the CLI: a cross-validated selection from merged shards equals the unsharded one", "[shard][cli][selection]") {
+  Sweep sw;
+  const std::string graph = sw.selection_graph();
+  std::string err;
+  REQUIRE(run_cli("run -q -o " + sw.dir + "/whole " + graph, &err) == 0);
+  std::string dirs;
+  for (int k = 0; k < 3; ++k) {
+    CHECK(run_cli("run -q --shard " + std::to_string(k) + "/3 -o " + sw.dir + "/s" + std::to_string(k) + " " + graph, &err) == 0);
+    dirs += " " + sw.dir + "/s" + std::to_string(k);
+  }
+  CHECK(run_cli("merge" + dirs + " -o " + sw.dir + "/merged", &err) == 0);
+  const std::set<std::string> files = table_files(sw.dir + "/whole");
+  for (const char *f : {"scores-selection.csv", "scores-selection.md", "scores-selection.json", "scores-cv.csv", "scores-cv.md",
+                        "scores-cv.json"})
+    CHECK(files.count(f) == 1);
+  CHECK(table_files(sw.dir + "/merged") == files);
+  for (const auto &f : files) {
+    INFO(f);
+    CHECK(read_file(sw.dir + "/merged/" + f) == read_file(sw.dir + "/whole/" + f));
+  }
+  const std::string folds = "\"selections\": [\n    {\"by\": \"recording\", \"metric\": \"total_rmse\", \"offset_removed\": false, "
+                            "\"problem\": \"\", \"folds\": {\"rec0\": [\"rec0\"], \"rec1\": [\"rec1\"], \"rec2\": [\"rec2\"]}}";
+  CHECK_THAT(read_file(sw.dir + "/whole/run.json"), Contains(folds));
+  CHECK_THAT(read_file(sw.dir + "/merged/run.json"), Contains(folds));
+  // Each fold's row: madgwick's set chosen on the two other recordings; the gyro's only set everywhere.
+  const std::string cv = read_file(sw.dir + "/whole/scores-cv.csv");
+  CHECK_THAT(cv, Contains("filter,sets,total out of fold,total in-sample,gap,recordings"));
+  CHECK_THAT(cv, Contains("\nmadgwick,4,"));
+  CHECK_THAT(cv, Contains("\ngyro,1,"));
 }

@@ -15,7 +15,8 @@ void RunningStats::add(double x) {
 double RunningStats::stddev() const { return n_ > 1 ? std::sqrt(m2_ / static_cast<double>(n_ - 1)) : 0.0; }
 double RunningStats::rms() const { return n_ ? std::sqrt(sumsq_ / static_cast<double>(n_)) : 0.0; }
 
-Scores score(const std::vector<Quat> &est, const std::vector<Quat> &truth, const std::vector<uint8_t> &mask) {
+Scores score(const std::vector<Quat> &est, const std::vector<Quat> &truth, const std::vector<uint8_t> &mask,
+             const std::vector<double> &truth_norm) {
   constexpr double deg = 180.0 / M_PI;
   RunningStats tot, head, incl, qd, yaw, pitch, roll;
   const std::size_t n = std::min(est.size(), truth.size());
@@ -27,7 +28,7 @@ Scores score(const std::vector<Quat> &est, const std::vector<Quat> &truth, const
     tot.add(b.total * deg);
     head.add(b.heading * deg);
     incl.add(b.inclination * deg);
-    qd.add(qad(q, g) * deg);
+    qd.add((i < truth_norm.size() ? qad_scaled(q, g, truth_norm[i]) : qad(q, g)) * deg);
     const Euler e = euler_zyx(q), t = euler_zyx(g);
     yaw.add(std::fabs(wrap_pi(e.yaw - t.yaw)) * deg);
     pitch.add(std::fabs(wrap_pi(e.pitch - t.pitch)) * deg);

@@ -25,6 +25,9 @@ void check_recording(const Recording &r) {
   if (!r.step_s.empty() && r.step_s.size() != n)
     throw Error(r.name + ": " + std::to_string(r.step_s.size()) + " step durations for " + std::to_string(n) +
                 " samples");
+  if (!r.truth_norm.empty() && r.truth_norm.size() != n)
+    throw Error(r.name + ": " + std::to_string(r.truth_norm.size()) + " truth norms for " + std::to_string(n) +
+                " samples");
   for (std::size_t i = 1; i < n; ++i)
     if (r.samples[i].t_ns <= r.samples[i - 1].t_ns)
       throw Error(r.name + ": sample " + std::to_string(i) + ": time does not increase");

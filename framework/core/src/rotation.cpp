@@ -38,8 +38,10 @@ double wrap_pi(double a) {
   return r;
 }
 
-double qad(const Quat &q1, const Quat &q2) {
-  const double d = q1.normalized().dot(q2.normalized());
+double qad(const Quat &q1, const Quat &q2) { return qad_scaled(q1, q2, 1.0); }
+
+double qad_scaled(const Quat &q1, const Quat &q2, double n2) {
+  const double d = n2 * q1.normalized().dot(q2.normalized());
   return std::acos(std::clamp(2.0 * d * d - 1.0, -1.0, 1.0));
 }
 

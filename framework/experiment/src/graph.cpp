@@ -355,6 +355,14 @@ void parse_tyrex(Ctx &c, const YAML::Node &e, const std::string &f, TyrexOptions
     }
   }
   if (e["max_hold_s"]) get_double(c, e["max_hold_s"], f + ".max_hold_s", t.max_hold_s, 1e-6, 1e6);
+  if (const YAML::Node l = e["lost_frames"]) {
+    std::string s;
+    if (get_string(c, l, f + ".lost_frames", s)) {
+      if (s == "skip") t.lost_frames = TyrexOptions::LostFrames::skip;
+      else if (s == "as_reference") t.lost_frames = TyrexOptions::LostFrames::as_reference;
+      else c.error(l, f + ".lost_frames", "'" + s + "': expected skip or as_reference");
+    }
+  }
   if (const YAML::Node o = e["os_attitude"]) {
     std::string s;
     if (get_string(c, o, f + ".os_attitude", s) && !parse_os_reference(s, t.os_reference))
@@ -393,7 +401,7 @@ void parse_inputs(Ctx &c, const YAML::Node &n, Graph &g) {
     } else if (in.type == "tyrex") {
       check_keys(c, e, f, {"name", "type", "root", "manifest", "wmm", "recordings", "motions", "devices", "platforms",
                            "users", "mag_perturbation", "rate_hz", "alignment", "calibration", "window_s", "skip_s",
-                           "gaps", "max_hold_s", "os_attitude", "detectors"});
+                           "gaps", "max_hold_s", "lost_frames", "os_attitude", "detectors"});
       parse_tyrex(c, e, f, in.tyrex);
     } else {
       c.error(e["type"], f + ".type", "'" + in.type + "' is not a known input type (expected: broad or tyrex)");
@@ -504,6 +512,46 @@ std::vector<std::string> expand_metric_groups(const std::string &id) {
   return {id};
 }
 
+// The recording properties an input provides (besides recording and input), for select.by.
+std::vector<std::string> input_properties(const InputSpec &in) {
+  if (in.type == "tyrex")
+    return {"dataset", "platform", "device", "user", "motion", "mag_perturbation", "calib_set", "calibration"};
+  if (in.type == "broad") return {"dataset", "group", "condition"};
+  return {"dataset"};
+}
+
+// select: {by: PROPERTY, metric: ID}: the folds must be a property every input provides.
+void parse_select(Ctx &c, const YAML::Node &n, const std::string &f, const std::vector<InputSpec> &inputs, SinkSpec &s) {
+  if (!n.IsMap()) {
+    c.error(n, f, "expected a mapping {by: PROPERTY, metric: METRIC}");
+    return;
+  }
+  check_keys(c, n, f, {"by", "metric"});
+  std::vector<std::string> common = {"recording", "input"}, first;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const std::vector<std::string> p = input_properties(inputs[i]);
+    if (i == 0) first = p;
+    else first.erase(std::remove_if(first.begin(), first.end(),
+                                    [&](const std::string &k) { return std::find(p.begin(), p.end(), k) == p.end(); }),
+                     first.end());
+  }
+  common.insert(common.end(), first.begin(), first.end());
+  if (!n["by"]) c.error(n, f + ".by", "missing (the recording property that names the folds: " + join(common, ", ") + ")");
+  else if (get_string(c, n["by"], f + ".by", s.select.by) &&
+           std::find(common.begin(), common.end(), s.select.by) == common.end()) {
+    c.error(n["by"], f + ".by", "'" + s.select.by + "' is not a property of every input's recordings; expected one of: " +
+                                    join(common, ", "));
+    s.select.by.clear();
+  }
+  s.select.metric = s.metrics.empty() ? "qad_mean" : s.metrics.front();
+  if (n["metric"] && get_string(c, n["metric"], f + ".metric", s.select.metric) && !find_metric(s.select.metric)) {
+    std::vector<std::string> all;
+    for (const auto &mi : metric_catalog()) all.push_back(mi.id);
+    c.error(n["metric"], f + ".metric", "'" + s.select.metric + "' is not a metric; expected one of: " + join(all, ", "));
+  }
+  s.select.offset_removed = s.remove_offset;
+}
+
 void parse_sinks(Ctx &c, const YAML::Node &n, Graph &g) {
   if (!n) return;
   if (!n.IsSequence()) {
@@ -529,7 +577,8 @@ void parse_sinks(Ctx &c, const YAML::Node &n, Graph &g) {
       std::string v;
       if (!get_string(c, e[key], f + "." + key, v)) return;
       static const std::vector<std::string> allowed = {"recording", "input", "motion", "device", "platform", "user",
-                                                       "mag_perturbation", "calibration", "dataset"};
+                                                       "mag_perturbation", "calibration", "dataset", "group",
+                                                       "condition"};
       if (std::find(allowed.begin(), allowed.end(), v) == allowed.end())
         c.error(e[key], f + "." + key, "'" + v + "': expected one of: " + join(allowed, ", "));
       else s.group_by = v;
@@ -538,7 +587,7 @@ void parse_sinks(Ctx &c, const YAML::Node &n, Graph &g) {
       if (e["print"]) get_bool(c, e["print"], f + ".print", s.print);
     };
     if (s.type == "metrics") {
-      check_keys(c, e, f, {"type", "metrics", "out", "print", "group_by", "remove_offset", "timing"});
+      check_keys(c, e, f, {"type", "metrics", "out", "print", "group_by", "remove_offset", "timing", "select"});
       std::vector<std::string> ids;
       if (e["metrics"]) get_string_list(c, e["metrics"], f + ".metrics", ids);
       else ids = {"broad"};
@@ -557,6 +606,7 @@ void parse_sinks(Ctx &c, const YAML::Node &n, Graph &g) {
       group("group_by");
       if (e["remove_offset"]) get_bool(c, e["remove_offset"], f + ".remove_offset", s.remove_offset);
       if (e["timing"]) get_bool(c, e["timing"], f + ".timing", s.timing);
+      if (const YAML::Node sel = e["select"]) parse_select(c, sel, f + ".select", g.inputs, s);
     } else if (s.type == "recording-stats") {
       check_keys(c, e, f, {"type", "stats", "out", "print", "group_by"});
       std::vector<std::string> ids;

@@ -322,6 +322,24 @@ void emit(const Table &t, const SinkSpec &sink, const std::string &suffix, RunSu
   }
 }
 
+// A metrics sink's cross-validated selection: <out>-selection (per filter, every fold) and <out>-cv (the
+// filters compared by their out-of-fold scores).
+void emit_selection(const Graph &g, const SinkSpec &sink, RunSummary &s, const std::string &out_dir,
+                    const std::function<void(const std::string &)> &print) {
+  std::vector<std::string> names;
+  for (const auto &f : g.filters) names.push_back(f.name);
+  std::vector<FilterSelection> sel;
+  try {
+    sel = cross_validate(s, names, sink.select);
+  } catch (const std::exception &e) {
+    s.problems.push_back(e.what());
+    if (print) print(std::string(e.what()) + "\n");
+    return;
+  }
+  emit(selection_table(g.experiment, sel, sink.select), sink, "-selection", s, out_dir, print);
+  emit(selection_comparison_table(g.experiment, sel, sink.select), sink, "-cv", s, out_dir, print);
+}
+
 }  // namespace
 
 std::string json_quote(const std::string &in) {
@@ -364,7 +382,24 @@ std::string run_to_json(const RunSummary &s) {
   }
   o << "\n  ],\n  \"jobs\": [";
   for (std::size_t i = 0; i < s.jobs.size(); ++i) o << (i ? "," : "") << "\n    " << job_json(s.jobs[i], nullptr);
-  o << "\n  ],\n  \"interrupted\": " << (s.interrupted ? "true" : "false") << ",\n  \"problems\": [";
+  o << "\n  ],\n  \"interrupted\": " << (s.interrupted ? "true" : "false");
+  if (!s.selections.empty()) {
+    o << ",\n  \"selections\": [";
+    for (std::size_t i = 0; i < s.selections.size(); ++i) {
+      const SelectionRecord &r = s.selections[i];
+      o << (i ? "," : "") << "\n    {\"by\": " << json_quote(r.by) << ", \"metric\": " << json_quote(r.metric)
+        << ", \"offset_removed\": " << (r.offset_removed ? "true" : "false") << ", \"problem\": " << json_quote(r.problem)
+        << ", \"folds\": {";
+      for (std::size_t k = 0; k < r.folds.size(); ++k) {
+        o << (k ? ", " : "") << json_quote(r.folds[k].first) << ": [";
+        for (std::size_t m = 0; m < r.folds[k].second.size(); ++m) o << (m ? ", " : "") << json_quote(r.folds[k].second[m]);
+        o << "]";
+      }
+      o << "}}";
+    }
+    o << "\n  ]";
+  }
+  o << ",\n  \"problems\": [";
   for (std::size_t i = 0; i < s.problems.size(); ++i) o << (i ? ", " : "") << "\n    " << json_quote(s.problems[i]);
   o << "\n  ]\n}\n";
   return o.str();
@@ -501,6 +536,7 @@ void write_tables(const Graph &g, RunSummary &s, const std::string &out_dir,
           print(lines);
         }
       }
+      if (!sink.select.by.empty()) emit_selection(g, sink, s, out_dir, print);
     } else if (sink.type == "recording-stats") {
       emit(recording_stats_table(g, sink, s), sink, "", s, out_dir, print);
     }

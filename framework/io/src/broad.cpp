@@ -26,10 +26,25 @@ int64_t sample_time_ns(std::size_t i, double rate) {
   return static_cast<int64_t>(std::llround(static_cast<double>(i) * 1e9 / rate));
 }
 
+// The dataset's properties, and the trial's group and condition from BROAD's trial names,
+// NN_<undisturbed|disturbed>_<condition>[_A|_B] (e.g. 28_disturbed_stationary_magnet_A: group disturbed,
+// condition stationary_magnet); a name of another form gets neither.
 void set_info(Recording &r) {
   r.info["dataset"] = "BROAD";
   r.info["license"] = "CC-BY-4.0";
   r.info["citation"] = kCitation;
+  const std::string &n = r.name;
+  const std::size_t a = n.find('_');
+  if (a == 0 || a == std::string::npos || n.find_first_not_of("0123456789") != a) return;
+  for (const char *group : {"undisturbed", "disturbed"}) {
+    const std::string g = std::string(group) + "_";
+    if (n.compare(a + 1, g.size(), g) != 0) continue;
+    std::string condition = n.substr(a + 1 + g.size());
+    if (condition.size() > 2 && (condition.substr(condition.size() - 2) == "_A" || condition.substr(condition.size() - 2) == "_B"))
+      condition.resize(condition.size() - 2);
+    r.info["group"] = group;
+    if (!condition.empty()) r.info["condition"] = condition;
+  }
 }
 
 void check_finite_row(const double *v, std::size_t n, const std::string &what, std::size_t row) {

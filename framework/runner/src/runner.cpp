@@ -139,7 +139,8 @@ std::string series_csv(const Recording &r, const std::vector<Quat> &est, std::si
       const Euler e = euler_zyx(est[i]), g = euler_zyx(r.truth[i]);
       const BroadError b = broad_error(est[i], r.truth[i]);
       std::snprintf(buf, sizeof buf, "%.6f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", t, scored ? 1 : 0,
-                    qad(est[i], r.truth[i]) * deg, wrap_pi(e.yaw - g.yaw) * deg, wrap_pi(e.pitch - g.pitch) * deg,
+                    (i < r.truth_norm.size() ? qad_scaled(est[i], r.truth[i], r.truth_norm[i]) : qad(est[i], r.truth[i])) * deg,
+                    wrap_pi(e.yaw - g.yaw) * deg, wrap_pi(e.pitch - g.pitch) * deg,
                     wrap_pi(e.roll - g.roll) * deg, b.total * deg, b.heading * deg, b.inclination * deg);
     }
     s += buf;
@@ -492,12 +493,12 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
       if (!st.ok) throw Error(st.message);
       std::vector<Quat> est = estimates(r, outs);
       if (r.has_truth()) {
-        res.scores = score(est, r.truth, r.score_mask);
+        res.scores = score(est, r.truth, r.score_mask, r.truth_norm);
         if (offset_removal) {
           const Quat off = mean_error(est, r.truth, r.score_mask).conjugate();
           std::vector<Quat> corrected(est.size());
           for (std::size_t i = 0; i < est.size(); ++i) corrected[i] = is_finite(est[i]) ? Quat(off * est[i]) : est[i];
-          res.scores_offset_removed = score(corrected, r.truth, r.score_mask);
+          res.scores_offset_removed = score(corrected, r.truth, r.score_mask, r.truth_norm);
         }
       }
       const std::string name = safe_name(r.name), file = safe_name(job.label) + ".csv";
@@ -684,6 +685,7 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   // 5. run.json, then the tables (from the summary alone, as `attitude merge` does).
   try {
     const std::string path = (fs::path(out_dir) / "run.json").string();
+    if (sum.shards == 1) sum.selections = selection_records(g, sum);  // a shard holds only some recordings
     write_file_atomic(path, run_to_json(sum));
     sum.files.push_back(path);
   } catch (const std::exception &e) {

@@ -83,6 +83,22 @@ std::vector<uint8_t> reference_dropped(const std::vector<double> &ft, const std:
   return dropped;
 }
 
+// The truth the reference scores at time t inside a segment with one lost frame (interpQuaternion's slerp
+// of a good frame and a lost frame's [0 0 0 0]): the dot product is 0, so the half angle is pi / 2 and the
+// slerp gives sin((1 - u) pi / 2) qa + sin(u pi / 2) qb, u in [0, 1] along the segment. Returns the good
+// frame's unit quaternion and that factor (its norm); false when t is outside the frames or both are lost.
+bool reference_lost_frame(const QuatStream &frames, double t, Quat &q, double &norm) {
+  const auto hi = std::lower_bound(frames.t.begin(), frames.t.end(), t);
+  if (hi == frames.t.begin() || hi == frames.t.end()) return false;
+  const std::size_t b = static_cast<std::size_t>(hi - frames.t.begin()), a = b - 1;
+  const double u = (t - frames.t[a]) / (frames.t[b] - frames.t[a]);
+  const bool good_a = is_finite(frames.q[a]), good_b = is_finite(frames.q[b]);
+  if (good_a == good_b) return false;
+  q = good_a ? frames.q[a] : frames.q[b];
+  norm = std::sin((good_a ? 1.0 - u : u) * M_PI / 2.0);
+  return true;
+}
+
 }  // namespace
 
 bool parse_calibration_choice(const std::string &s, CalibrationChoice &c) {
@@ -292,9 +308,11 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
       first = i;
     }
   // A kept sample on a hand-listed frame is scored against that frame's attitude, which the reference keeps
-  // (only its bad flag is set). One on a lost frame the reference scores against its slerp with [0 0 0 0], a
-  // non-unit quaternion; that sample is not scored here (once on the development set: 10 Hz,
-  // Guillaume_iPhone5_Dist_Swinging at 119.86 s, 0.10 deg of that recording's QAD).
+  // (only its bad flag is set). One beside a lost frame the reference scores against its slerp with
+  // [0 0 0 0], a non-unit quaternion: with lost_frames: as_reference, so is it here (reference_lost_frame);
+  // otherwise it is not scored. Once on the development set: 10 Hz, Guillaume_iPhone5_Dist_Swinging at
+  // 119.86 s, 0.10 deg of that recording's QAD.
+  const bool lost_as_reference = o.lost_frames == TyrexOptions::LostFrames::as_reference;
   std::vector<Quat> as_read;
   std::size_t on_lost_frame = 0;
   for (std::size_t i = first; i < kept.size(); ++i) {
@@ -302,6 +320,13 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
     if (!is_finite(r.truth[k])) {
       if (as_read.empty()) as_read = slerp_truth(trial.attitude_as_read, t);
       r.truth[k] = as_read[k];
+    }
+    if (!is_finite(r.truth[k]) && lost_as_reference) {
+      double norm = 1.0;
+      if (reference_lost_frame(trial.attitude_as_read, t[k], r.truth[k], norm)) {
+        if (r.truth_norm.empty()) r.truth_norm.assign(t.size(), 1.0);
+        r.truth_norm[k] = norm;
+      }
     }
     if (is_finite(r.truth[k])) r.score_mask[k] = 1;
     else if (!trial.truth.attitude.t.empty() && t[k] <= trial.truth.attitude.t.back()) ++on_lost_frame;

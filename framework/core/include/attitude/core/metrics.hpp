@@ -24,8 +24,11 @@ struct Scores {
   double yaw_mean = 0, yaw_std = 0, pitch_mean = 0, pitch_std = 0, roll_mean = 0, roll_std = 0;
 };
 
-// est[i] may be NaN (no estimate); mask may be empty (= every sample).
-Scores score(const std::vector<Quat> &est, const std::vector<Quat> &truth, const std::vector<uint8_t> &mask);
+// est[i] may be NaN (no estimate); mask may be empty (= every sample). truth_norm, when not empty, gives the
+// norm n of the quaternion each truth sample stands for in the QAD (Recording::truth_norm): the QAD is then
+// acos(2 n^2 <q, g>^2 - 1) with q and g unit, as the smartphone benchmark's reference computes it.
+Scores score(const std::vector<Quat> &est, const std::vector<Quat> &truth, const std::vector<uint8_t> &mask,
+             const std::vector<double> &truth_norm = {});
 
 // The metric ids a metrics sink can report, in their canonical order.
 struct MetricInfo {

@@ -24,6 +24,11 @@ struct Recording {
   // (run_gated). Empty = from t_ns. The smartphone pipeline sets the differences of its estimate times in
   // double (grid + offset), whose rounding breaks the gate's ties at 10 and 2 Hz as the reference's does.
   std::vector<double> step_s;
+  // The norm of the quaternion each truth sample stands for in the QAD, where it is not 1 (empty = 1
+  // everywhere; Euler angles and the BROAD errors always use the unit truth). Only the smartphone pipeline
+  // sets it, with `lost_frames: as_reference`: its reference slerps towards a lost mocap frame's [0 0 0 0]
+  // and scores the QAD against that shorter quaternion (see score()).
+  std::vector<double> truth_norm;
   std::map<std::string, std::string> info;  // dataset, license, citation, groups, ...
   std::vector<std::string> warnings;        // what the reader or pipeline repaired or dropped, with counts
 

@@ -41,6 +41,9 @@ double wrap_pi(double a);
 // Quaternion angle difference (the seed paper's QAD), rad in [0, pi]: acos(2 <q1, q2>^2 - 1), the angle of
 // the rotation between the two attitudes. Both quaternions are normalised first.
 double qad(const Quat &q1, const Quat &q2);
+// The QAD against q2 scaled to the norm n2: acos(2 n2^2 <q1, q2>^2 - 1), q1 and q2 normalised first (the
+// smartphone benchmark's reference scoring a non-unit truth; see Recording::truth_norm). n2 = 1 is qad().
+double qad_scaled(const Quat &q1, const Quat &q2, double n2);
 
 // BROAD's decomposition of the earth-frame error q_err = q_est (x) conj(q_gt), rad:
 // total = 2 acos|w|, heading = 2 atan|z/w|, inclination = 2 acos sqrt(w^2 + z^2).

@@ -7,6 +7,8 @@
 // them: a graph with an error never runs partly.
 #pragma once
 
+#include <attitude/experiment/selection.hpp>
+
 #include <attitude/hosting/gate.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
 #include <attitude/sensors/qsf.hpp>
@@ -96,6 +98,9 @@ struct SinkSpec {
   bool timing = false;               // metrics: add time per sample and its ratio to the fastest filter
   std::vector<std::string> recordings;  // estimates, series: name patterns (default: all)
   std::size_t every = 1;             // series: keep every n-th sample
+  // metrics: cross-validated choice of each filter's parameter set (select: {by, metric}); empty `by` = none.
+  // The sink then also writes <out>-selection and <out>-cv tables (attitude/experiment/selection.hpp).
+  SelectionRule select;
 };
 
 struct Graph {

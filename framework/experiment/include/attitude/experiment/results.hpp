@@ -47,6 +47,14 @@ struct JobResult {
   std::size_t samples = 0;
 };
 
+// A metrics sink's cross-validation rule and its folds, as run.json records them (selection.hpp).
+struct SelectionRecord {
+  std::string by, metric;
+  bool offset_removed = false;
+  std::vector<std::pair<std::string, std::vector<std::string>>> folds;  // property value -> its recordings
+  std::string problem;                                                  // why there are no folds ("" = fine)
+};
+
 struct RunSummary {
   std::string experiment;
   std::string graph_path;
@@ -58,6 +66,7 @@ struct RunSummary {
   std::vector<std::string> problems;  // everything that failed, one line each
   std::vector<std::string> files;     // output files written
   bool interrupted = false;           // some jobs did not run (their error says so)
+  std::vector<SelectionRecord> selections;  // one per metrics sink with select: (none: not in run.json)
   bool ok() const { return problems.empty(); }
 };
 

@@ -62,6 +62,11 @@ struct TyrexOptions {
   // recording gets a warning with the count.
   enum class Gaps { drop, hold } gaps = Gaps::drop;
   double max_hold_s = 0.5;
+  // A kept grid sample next to a lost mocap frame (no rotation recorded): not scored (skip, the default), or
+  // scored as the reference pipeline does (as_reference): it slerps towards the lost frame's [0 0 0 0], which
+  // gives the good neighbour scaled by sin((1 - u) pi / 2) (or sin(u pi / 2)), and its QAD is taken against
+  // that shorter quaternion (Recording::truth_norm); its Euler errors against the neighbour.
+  enum class LostFrames { skip, as_reference } lost_frames = LostFrames::skip;
   OsReference os_reference = OsReference::code;
 };
 
