@@ -542,3 +542,41 @@ TEST_CASE("the report sink: parsed with its default, and written by attitude mer
     CHECK(tags(plot.text, "<path ", "class=\"series\"").size() == 4);
   }
 }
+
+// A cross-validated comparison (select:) gets its in-sample and out-of-fold bars side by side: two groups,
+// a bar per filter in each, heights proportional to the -cv table's values.
+TEST_CASE("the report draws each filter's in-sample against its out-of-fold score", "[report][selection]") {
+  const std::string dir = test::temp_dir("report-cv");
+  for (const char *f : {"a_walk.csv", "b_turn.csv", "a_walk.meta.json", "b_turn.meta.json"})
+    fs::copy_file(folder().dir + "/" + f, dir + "/" + f, fs::copy_options::overwrite_existing);
+  std::ofstream(dir + "/g.yaml") << "experiment: cv\ninputs:\n  - {type: broad, paths: [\"${GRAPH_DIR}/*.csv\"]}\n"
+                                 << "filters:\n" << kFilters
+                                 << "sinks:\n  - {type: metrics, metrics: [qad_mean], out: table, print: false, "
+                                    "select: {by: recording}}\n  - {type: report}\n";
+  PluginRegistry reg;
+  reg.scan({ATTITUDE_TEST_BUILD_PLUGIN_DIR});
+  Graph g = parse_graph(dir + "/g.yaml");
+  resolve_graph(g, reg);
+  RunOptions opt;
+  opt.output_dir = dir + "/out";
+  REQUIRE(run_graph(g, opt).ok());
+  const JsonTable t = read_table_json(dir + "/out/table-cv.json");
+  REQUIRE(t.rows.size() == 3);  // gyro, madgwick (two sets), mahony
+  const auto chart = svg_by_id(svgs(read_file(dir + "/out/report.html")), "bar-table-cv-pairs");
+  const auto rects = tags(chart.text, "<rect ", "class=\"bar\"");
+  REQUIRE(rects.size() == 6);
+  // The bars in the order of their rows: per filter, in-sample then out of fold.
+  std::vector<double> values;
+  for (const auto &r : t.rows) {
+    values.push_back(std::strtod(r[3].c_str(), nullptr));
+    values.push_back(std::strtod(r[2].c_str(), nullptr));
+  }
+  const double h0 = std::strtod(attr(rects[0], "height").c_str(), nullptr);
+  for (std::size_t i = 0; i < rects.size(); ++i) {
+    INFO("bar " << i);
+    const double h = std::strtod(attr(rects[i], "height").c_str(), nullptr);
+    CHECK(std::fabs((h / h0) / (values[i] / values[0]) - 1) < 2e-3);
+  }
+  // The madgwick sweep's out-of-fold score is at least its in-sample one (chosen without the fold).
+  CHECK(std::strtod(t.rows[1][2].c_str(), nullptr) >= std::strtod(t.rows[1][3].c_str(), nullptr));
+}

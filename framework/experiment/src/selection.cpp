@@ -178,7 +178,7 @@ Table selection_table(const std::string &title, const std::vector<FilterSelectio
   t.title = title + ": parameters chosen by " + rule.by + " (" + rule.metric +
             (rule.offset_removed ? ", offset removed" : "") +
             "): each fold scored with the set chosen on the other folds";
-  t.columns = {"filter", "fold", "parameters", m + " chosen on", m + " out of fold", "recordings"};
+  t.columns = {"filter", "held out", "parameters", m + " on the others", m + " out of fold", "recordings"};
   t.numeric = {false, false, false, true, true, true};
   for (const FilterSelection &f : sel) {
     if (!f.ok()) {

@@ -388,8 +388,24 @@ void table_section(std::string &o, const TableFile &t, Palette &palette,
     o += "<p class=\"note\">Highlighted: the lowest value " + esc(where) +
          ". A value with * is a mean over fewer recordings than the others (a job failed).</p>";
   }
+  // A cross-validated comparison (a metrics sink's <out>-cv table): per filter, its in-sample and its
+  // out-of-fold score side by side; the gap is the difference.
+  const bool cv = t.name.size() > 3 && t.name.compare(t.name.size() - 3, 3, "-cv") == 0 && t.columns.size() >= 4;
+  if (cv) {
+    TableFile pairs;
+    pairs.name = t.name + "-pairs";
+    pairs.columns = {"filter", "choice", t.columns[2]};
+    for (const auto &row : t.rows) {
+      pairs.rows.push_back({row[0], "in-sample", row[3]});
+      pairs.rows.push_back({row[0], "out of fold", row[2]});
+    }
+    o += "<figure><figcaption>in-sample against out-of-fold <span class=\"muted\">— each filter's best set scored on "
+         "the recordings it was chosen on, and each fold scored with the set chosen on the others</span></figcaption>" +
+         bar_chart(pairs, model_of(pairs), 2, palette, "bar-" + anchor(t.name) + "-pairs") + "</figure>";
+  }
   // A bar chart per metric column.
   for (std::size_t c : m.metric_columns) {
+    if (cv) break;
     if (t.columns[c] == "relative") continue;  // the same bars as us/sample, rescaled
     const std::string desc = description_of(t.columns[c]);
     o += "<figure><figcaption>" + esc(t.columns[c]) +

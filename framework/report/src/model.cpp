@@ -12,7 +12,7 @@ namespace attitude::report {
 namespace {
 
 bool is_count(const std::string &header) {
-  return header == "n" || header == "recordings";
+  return header == "n" || header == "recordings" || header == "sets";
 }
 
 // "mean (6)" rows (a filter's mean over its recordings) form one group, shown last.
