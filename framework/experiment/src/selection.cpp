@@ -95,6 +95,9 @@ void select_filter(const Grid &g, const std::vector<std::string> &fold_names,
   }
   f.recordings = n;
   f.out_of_fold = sum / static_cast<double>(n);
+  // The same set in every fold: the same figure (not the same sum in another order, a gap of -1e-16).
+  if (std::all_of(f.folds.begin(), f.folds.end(), [&](const FoldChoice &c) { return c.param_set == f.in_sample_set; }))
+    f.out_of_fold = f.in_sample;
 }
 
 std::string join_keys(const std::map<std::string, std::string> &m) {
