@@ -34,3 +34,6 @@ install(FILES ${_attitude_gen}/attitude.pc ${_attitude_gen}/attitude-plugin.pc
 # finds <prefix>/<libdir>/libattitude_host.so by walking up from its own folder.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/attitude DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages
         PATTERN __pycache__ EXCLUDE PATTERN "*.pyc" EXCLUDE)
+
+# The licence, beside the package's documentation.
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

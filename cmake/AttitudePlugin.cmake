@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # attitude_add_plugin(<name> SOURCES <files...> [LINK <targets...>] [OUTPUT_DIRECTORY <dir>] [NO_INSTALL])
 #
 # Builds a filter plugin as a MODULE library `<name>.so` that exports only the entry symbol

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * attitude/plugin.h: the C ABI between the attitude host and filter plugins.
  * Interface version 1.

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /*
  * attitude/host.h: the C host API of attitude (libattitude_host). API version 1.
  *

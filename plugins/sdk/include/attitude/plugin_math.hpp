@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // attitude/plugin_math.hpp: small, allocation-free quaternion and vector helpers for filter plugins.
 // Header-only, double precision, no dependency beyond <cmath>. Conventions as in attitude/plugin.h:
 // Hamilton product, scalar first, q = q_world_from_body so that v_world = R(q) v_body.

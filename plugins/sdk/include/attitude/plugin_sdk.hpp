@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // attitude/plugin_sdk.hpp: header-only C++17 SDK that turns C++ filter classes into the C tables of
 // attitude/plugin.h. It is not part of the ABI: a plugin built with it exports only the C entry function.
 //
