@@ -3,8 +3,11 @@
 # a header of an area it does not link is not on its include path).
 add_library(attitude_experiment STATIC
   src/graph.cpp
+  src/provenance.cpp
   src/results.cpp
 )
+# The version run.json records (attitude_version()).
+set_source_files_properties(src/provenance.cpp PROPERTIES COMPILE_DEFINITIONS ATTITUDE_VERSION_STRING="${PROJECT_VERSION}")
 target_include_directories(attitude_experiment PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(attitude_experiment PUBLIC attitude_core attitude_io attitude_sensors attitude_smartphone attitude_hosting PRIVATE attitude_warnings yaml-cpp)

@@ -6,6 +6,7 @@ add_library(attitude_report STATIC
   src/html.cpp
   src/input.cpp
   src/model.cpp
+  src/provenance.cpp
   src/svg.cpp
 )
 target_include_directories(attitude_report PUBLIC

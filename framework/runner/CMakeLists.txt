@@ -2,6 +2,7 @@
 # Headers: include/attitude/runner/. It may use only the areas it links below (CMake enforces the direction:
 # a header of an area it does not link is not on its include path).
 add_library(attitude_runner STATIC
+  src/output_dir.cpp
   src/runner.cpp
 )
 target_include_directories(attitude_runner PUBLIC

@@ -1,6 +1,6 @@
 # libattitude_host: the C host API (include/attitude/host.h) over the framework's plugin loader, a shared
 # library that exports the atth_* functions alone (version script; the framework is linked in statically).
-add_library(attitude_host SHARED src/host_api.cpp)
+add_library(attitude_host SHARED src/host_api.cpp src/host_data.cpp)
 add_library(attitude::host ALIAS attitude_host)
 target_include_directories(attitude_host PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

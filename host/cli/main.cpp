@@ -16,6 +16,7 @@
 #include <attitude/hosting/plugin_registry.hpp>
 #include <attitude/io/table_writer.hpp>
 #include <attitude/report/report.hpp>
+#include <attitude/runner/output_dir.hpp>
 #include <attitude/runner/runner.hpp>
 
 #include <CLI/CLI.hpp>
@@ -233,6 +234,11 @@ int cmd_run(const std::string &graph_path, const std::vector<std::string> &paths
   } catch (const GraphError &e) {
     for (const auto &p : e.problems()) std::fprintf(stderr, "error: %s\n", p.c_str());
     print_problems(reg);
+    return kBadUsage;
+  }
+  // Before any job: a folder the results cannot be written to fails now, not after the last job.
+  if (const auto bad = check_output_dir(g, output_dir_of(g, opt)); !bad.empty()) {
+    for (const auto &p : bad) std::fprintf(stderr, "error: %s\n", p.c_str());
     return kBadUsage;
   }
   RunOptions o = opt;

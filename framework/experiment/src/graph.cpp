@@ -626,6 +626,9 @@ Graph parse_root(Ctx &c, const YAML::Node &root, const std::string &dir) {
   }
   if (root["description"]) get_string(c, root["description"], "description", g.description);
   if (root["plugin_paths"]) get_string_list(c, root["plugin_paths"], "plugin_paths", g.plugin_paths);
+  // Relative to the graph file's folder, not to the working folder.
+  for (auto &p : g.plugin_paths)
+    if (!p.empty() && fs::path(p).is_relative()) p = (fs::path(dir) / p).lexically_normal().string();
   parse_inputs(c, root["inputs"], g);
   parse_filters(c, root["filters"], g);
   parse_sinks(c, root["sinks"], g);
@@ -871,7 +874,8 @@ void resolve_graph(Graph &g, const PluginRegistry &registry) {
     if (!e) {
       const auto sug = registry.suggestions(f.plugin);
       problems.push_back(f.pos.str() + ": " + where + ".plugin: no plugin provides filter '" + f.plugin + "'" +
-                         (sug.empty() ? "" : " (did you mean '" + sug[0] + "'?)") + "; see `attitude plugins`");
+                         (sug.empty() ? "" : " (did you mean '" + sug[0] + "'?)") + "; see `attitude plugins`" +
+                         (registry.searched().empty() ? "" : "; folders searched: " + join(registry.searched(), ", ")));
       continue;
     }
     f.entry = *e;

@@ -1,5 +1,6 @@
 #include <attitude/core/error.hpp>
 #include <attitude/experiment/graph.hpp>
+#include <attitude/experiment/provenance.hpp>
 #include <attitude/experiment/results.hpp>
 #include <attitude/io/table_writer.hpp>
 
@@ -349,7 +350,9 @@ std::string json_quote(const std::string &in) {
 std::string run_to_json(const RunSummary &s) {
   std::ostringstream o;
   o << "{\n  \"format\": \"attitude-run/1\",\n  \"experiment\": " << json_quote(s.experiment)
-    << ",\n  \"graph\": " << json_quote(s.graph_path) << ",\n  \"graph_hash\": " << json_quote(s.graph_hash)
+    << ",\n  \"attitude_version\": " << json_quote(s.attitude_version) << ",\n  \"graph\": " << json_quote(s.graph_path)
+    << ",\n  \"graph_hash\": " << json_quote(s.graph_hash) << ",\n  \"graph_text\": " << json_quote(s.graph_text)
+    << ",\n  \"filters\": " << filters_json(s.filters)
     << ",\n  \"shard\": " << s.shard << ",\n  \"shards\": " << s.shards << ",\n  \"jobs_total\": " << s.jobs_total
     << ",\n  \"recordings\": [";
   for (std::size_t i = 0; i < s.recordings.size(); ++i) {
@@ -386,6 +389,10 @@ RunSummary read_run_json(const std::string &path) {
     s.experiment = n["experiment"].as<std::string>();
     s.graph_path = n["graph"].as<std::string>();
     s.graph_hash = n["graph_hash"].as<std::string>();
+    // Provenance (absent from run files written before it was recorded).
+    if (n["attitude_version"]) s.attitude_version = n["attitude_version"].as<std::string>();
+    if (n["graph_text"]) s.graph_text = n["graph_text"].as<std::string>();
+    s.filters = filters_from(n["filters"], path);
     s.shard = n["shard"].as<std::size_t>();
     s.shards = n["shards"].as<std::size_t>();
     s.jobs_total = n["jobs_total"].as<std::size_t>();
@@ -444,6 +451,9 @@ RunSummary merge_runs(const std::vector<RunSummary> &shards, const std::vector<s
   m.experiment = a.experiment;
   m.graph_path = a.graph_path;
   m.graph_hash = a.graph_hash;
+  m.graph_text = a.graph_text;
+  m.attitude_version = a.attitude_version;
+  m.filters = a.filters;
   m.shards = 1;
   m.jobs_total = a.jobs_total;
   m.recordings = a.recordings;

@@ -233,7 +233,10 @@ std::vector<std::string> PluginRegistry::default_folders() {
 void PluginRegistry::scan(const std::vector<std::string> &folders) {
   for (const auto &dir : folders) {
     std::error_code ec;
-    if (!fs::is_directory(dir, ec)) continue;
+    const bool is_dir = fs::is_directory(dir, ec);
+    const std::string entry = is_dir ? dir : dir + " (missing)";
+    if (std::find(searched_.begin(), searched_.end(), entry) == searched_.end()) searched_.push_back(entry);
+    if (!is_dir) continue;
     std::vector<fs::path> files;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
       const fs::path p = it->path();

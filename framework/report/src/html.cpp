@@ -144,6 +144,7 @@ void header(std::string &o, const ReportData &d, const ReportOptions &opt) {
   o += "<div class=\"meta\">";
   if (!d.run_date.empty()) o += "<span><b>run</b> " + esc(d.run_date) + "</span>";
   o += "<span><b>report</b> " + esc(opt.date.empty() ? now_utc() : opt.date) + "</span>";
+  if (!r.attitude_version.empty()) o += "<span><b>attitude</b> " + esc(r.attitude_version) + "</span>";
   o += "<span><b>graph</b> " + esc(r.graph_path) + " <span style=\"opacity:.7\">#" + esc(r.graph_hash.substr(0, 8)) +
        "</span></span>";
   o += "<span><b>" + std::to_string(recs_ok) + "</b> recording(s) · <b>" + std::to_string(d.filter_labels.size()) +
@@ -247,6 +248,9 @@ void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
   o += "</tbody></table></div></details>";
 
   // Filters with their parameters.
+  if (!r.filters.empty()) {
+    filters_from_provenance(o, d, palette);
+  } else {
   o += "<details open><summary>Filters</summary><div class=\"scroll\"><table><thead><tr><th>filter</th><th>plugin</th>"
        "<th>parameters</th><th class=\"num\">jobs ok</th><th class=\"num\">time/sample<span "
        "class=\"unit\">µs</span></th></tr></thead><tbody>";
@@ -300,6 +304,7 @@ void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
   o += "</tbody></table></div>";
   if (!d.graph_note.empty()) o += "<p class=\"note\">Only swept parameters are listed: " + esc(d.graph_note) + ".</p>";
   o += "</details>";
+  }
 
   // Data sets: licenses and citations.
   std::vector<std::array<std::string, 3>> sets;

@@ -216,6 +216,18 @@ ReportData load_report_data(const std::string &dir, const ReportOptions &opt) {
     } catch (const std::exception &) {
       d.graph_note = "the graph file " + d.run.graph_path + " could not be read from here";
     }
+    // Else the graph's text as run.json recorded it.
+    if (!d.graph && !d.run.graph_text.empty() && fnv1a(d.run.graph_text) == d.run.graph_hash) {
+      try {
+        auto g = std::make_shared<Graph>(
+            parse_graph_text(d.run.graph_text, d.run.graph_path, fs::path(d.run.graph_path).parent_path().string()));
+        d.owned_graph = g;
+        d.graph = g.get();
+        d.graph_note.clear();
+      } catch (const std::exception &) {
+        // a graph that no longer parses (e.g. a base file gone): the header says why it is not shown
+      }
+    }
   }
 
   // Tables: every .json file but run.json that holds {"columns", "rows"}.

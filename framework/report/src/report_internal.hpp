@@ -210,4 +210,9 @@ std::string line_plot(const LinePlot &p);
 
 std::string page(const ReportData &d, const ReportOptions &options);
 
+// ---------------------------------------------------------------- provenance (provenance.cpp)
+
+// The "Filters" table from run.json's provenance (d.run.filters, which must not be empty).
+void filters_from_provenance(std::string &o, const ReportData &d, Palette &palette);
+
 }  // namespace attitude::report

@@ -5,6 +5,7 @@
 #include <attitude/io/broad.hpp>
 #include <attitude/io/table_writer.hpp>
 #include <attitude/report/report.hpp>
+#include <attitude/experiment/provenance.hpp>
 #include <attitude/runner/runner.hpp>
 #include <attitude/sensors/qsf.hpp>
 #include <attitude/smartphone/pipeline.hpp>
@@ -339,6 +340,13 @@ Quat mean_error(const std::vector<Quat> &est, const std::vector<Quat> &truth, co
   return Quat(v[0], v[1], v[2], v[3]).normalized();
 }
 
+// `path` made absolute (as written if that fails), so that run.json names the graph from anywhere.
+static std::string absolute_path(const std::string &path) {
+  std::error_code ec;
+  const fs::path a = fs::absolute(path, ec);
+  return ec || path.empty() ? path : a.lexically_normal().string();
+}
+
 std::string output_dir_of(const Graph &g, const RunOptions &opt) {
   std::string dir = opt.output_dir.empty() ? (fs::path("results") / g.experiment).string() : opt.output_dir;
   if (opt.shards > 1 && opt.output_dir.empty())
@@ -349,8 +357,11 @@ std::string output_dir_of(const Graph &g, const RunOptions &opt) {
 RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   RunSummary sum;
   sum.experiment = g.experiment;
-  sum.graph_path = g.path;
+  sum.graph_path = absolute_path(g.path);
   sum.graph_hash = fnv1a(g.text);
+  sum.graph_text = g.text;
+  sum.attitude_version = attitude_version();
+  sum.filters = filter_provenance(g);
   sum.shard = opt.shard;
   sum.shards = std::max<std::size_t>(1, opt.shards);
   const std::string out_dir = output_dir_of(g, opt);

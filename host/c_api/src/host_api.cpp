@@ -7,6 +7,8 @@
 #include <attitude/host.h>
 #include <dlfcn.h>
 
+#include "guard.hpp"
+
 #include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/hosting/filter_instance.hpp>
@@ -32,6 +34,10 @@
 #define ATTITUDE_HOST_VERSION_STRING "0.0.0"
 #endif
 
+namespace attitude_host {
+thread_local std::string t_error;
+}  // namespace attitude_host
+
 struct atth_host {
   std::vector<attitude::FilterEntry> filters;
   std::vector<std::string> files;  // per filter
@@ -55,67 +61,11 @@ struct atth_filter {
 
 namespace {
 
+using namespace attitude_host;
 namespace fs = std::filesystem;
 using attitude::FilterEntry;
 using attitude::PluginLibrary;
 using attitude::PluginRegistry;
-
-thread_local std::string t_error;
-
-// The error raised inside an entry point: a code and the message (the function name is prefixed later).
-struct Failure {
-  atth_result code;
-  std::string message;
-};
-
-[[noreturn]] void fail(atth_result code, std::string message) {
-  throw Failure{code, std::move(message)};
-}
-
-void set_error(const char *fn, const char *a, const char *b = "") noexcept {
-  try {
-    t_error.assign(fn).append(": ").append(a).append(b);
-  } catch (...) {
-    t_error.clear();  // no memory for the message: the code alone must do
-  }
-}
-
-// Runs `body` (returning atth_result) with every exception caught; sets or clears the thread's message.
-template <class Fn>
-atth_result guard(const char *fn, Fn &&body) noexcept {
-  try {
-    const atth_result r = body();
-    t_error.clear();
-    return r;
-  } catch (const Failure &f) {
-    set_error(fn, f.message.c_str());
-    return f.code;
-  } catch (const std::bad_alloc &) {
-    set_error(fn, "out of memory");
-    return ATT_E_NO_MEMORY;
-  } catch (const std::exception &e) {
-    set_error(fn, "internal error: ", e.what());
-    return ATT_E_INTERNAL;
-  } catch (...) {
-    set_error(fn, "internal error (unknown exception)");
-    return ATT_E_INTERNAL;
-  }
-}
-
-// For functions returning a pointer or a count: the value, or `fallback` with the message set.
-template <class T, class Fn>
-T guard_value(const char *fn, T fallback, Fn &&body) noexcept {
-  T value = fallback;
-  const atth_result r = guard(fn, [&] {
-    value = body();
-    return static_cast<atth_result>(ATT_OK);
-  });
-  return r == ATT_OK ? value : fallback;
-}
-
-void need(const void *p, const char *what) {
-  if (!p) fail(ATT_E_INVALID_ARG, std::string(what) + " is NULL");
-}
 
 std::string plugin_error(att_filter *f) {
   const char *e = f->last_error ? f->last_error(f) : nullptr;

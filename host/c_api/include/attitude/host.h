@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * attitude/host.h: the C host API of attitude (libattitude_host). API version 1.
+ * attitude/host.h: the C host API of attitude (libattitude_host). API version 2.
  *
  * A C program uses it to find and load filter plugins, list their filters and parameters, create a filter
  * instance, set its parameters by their YAML keys, feed it samples one at a time or as arrays, and read its
@@ -32,6 +32,8 @@
  *           anything on other handles, but not with atth_close() of that host.
  *   [inst]  calls on ONE atth_filter must be serialized by the caller (one at a time; the thread may
  *           change between calls). Different filters may be used concurrently from different threads.
+ *   [rec]   reads an atth_recording: may run concurrently with other [rec] calls on the same recording,
+ *           but not with atth_recording_free() of it.
  */
 #ifndef ATTITUDE_HOST_H
 #define ATTITUDE_HOST_H
@@ -51,7 +53,7 @@ extern "C" {
 #endif
 
 /* Incremented for every additive revision of this header; functions are only ever added. */
-#define ATTH_API_VERSION 1u
+#define ATTH_API_VERSION 2u
 
 typedef int32_t atth_result;
 /* Errors of the host library itself (the plugin ABI's ATT_E_* codes are used as well). */
@@ -64,6 +66,7 @@ enum {
 /* Opaque handles. */
 typedef struct atth_host atth_host;     /* a set of loaded plugin files and the filters they provide */
 typedef struct atth_filter atth_filter; /* one filter instance with its last output */
+typedef struct atth_recording atth_recording; /* a recording as the graphs read it, with its truth (v2) */
 
 /* ---------------------------------------------------------------------------------------------------- */
 /* The library.                                                                                          */
@@ -252,6 +255,93 @@ ATTH_API atth_result atth_filter_covariance(const atth_filter *filter, double co
  * converging, recovered, rest) and its time in ns (either pointer may be NULL). ATTH_E_NO_ESTIMATE before
  * the first sample after atth_filter_init(). */
 ATTH_API atth_result atth_filter_status(const atth_filter *filter, uint32_t *status, int64_t *t_ns);
+
+/* ---------------------------------------------------------------------------------------------------- */
+/* Recordings, scores and graphs (API version 2): the data as the `attitude` program reads it, scored     */
+/* with its metrics.                                                                                      */
+
+/* [any] Reads a BROAD trial (`path`: a .mat file of the benchmark, or a .csv with its .meta.json), as a graph
+ * input of type broad does: samples on the trial's clock, the optical ground truth per sample, the
+ * movement phases as the scored samples. On success *out is a new recording (free it with
+ * atth_recording_free()); on failure *out is NULL. Errors: ATT_E_INVALID_ARG (NULL argument),
+ * ATTH_E_NOT_FOUND (no such file), ATTH_E_LOAD (the file is not a valid trial: the message names the file
+ * and the field). */
+ATTH_API atth_result atth_recording_read_broad(const char *path, atth_recording **out);
+
+/* [any] Builds one recording of the smartphone benchmark as a graph input of type tyrex does with its
+ * defaults: `root` the dataset folder (manifest.csv, android/, ios/, qualisys/), `wmm` the folder of the
+ * World Magnetic Model .COF files, `name` the recording (as in the manifest), rate_hz the grid (100 in the
+ * benchmark; > 0). The sensors are calibrated with the benchmark's own calibration recordings, resampled
+ * on the grid and aligned with the motion-capture truth, which is expressed in the filters' world frame
+ * through atth_recording_output_rotation(). *out as atth_recording_read_broad(). Errors: ATT_E_INVALID_ARG,
+ * ATTH_E_NOT_FOUND (no such recording under root: the message lists how many there are), ATTH_E_LOAD (a
+ * file that cannot be read, named in the message). */
+ATTH_API atth_result atth_recording_read_tyrex(const char *root, const char *wmm, const char *name, double rate_hz,
+                                               atth_recording **out);
+
+/* [any] Frees a recording (NULL is ignored). */
+ATTH_API void atth_recording_free(atth_recording *recording);
+
+/* [rec] The number of samples (0 and the message set if recording is NULL). */
+ATTH_API uint64_t atth_recording_size(const atth_recording *recording);
+
+/* [rec] The recording's name and its nominal rate in Hz (0 if irregular). The string is owned by the
+ * recording. NULL / 0 if recording is NULL. */
+ATTH_API const char *atth_recording_name(const atth_recording *recording);
+ATTH_API double atth_recording_rate_hz(const atth_recording *recording);
+
+/* [rec] Its properties (dataset, license, citation, motion, device, ...): their number, and the i-th key
+ * and value (sorted by key; strings owned by the recording). ATTH_E_NOT_FOUND for i out of range. */
+ATTH_API uint32_t atth_recording_info_count(const atth_recording *recording);
+ATTH_API atth_result atth_recording_info_at(const atth_recording *recording, uint32_t i, const char **key,
+                                            const char **value);
+
+/* [rec] Copies the samples out, each array optional (NULL) and the caller's, n = atth_recording_size():
+ * t_ns[n] (ns), gyro[3n] (rad/s), accel[3n] (m/s^2), mag[3n] (uT), row-major, NaN where the sample lacks
+ * the sensor; flags[n] the ATT_S_* bits of each sample (which sensors it holds, and the quasi-static flags
+ * of the input's detectors); truth[4n] the ground truth q_world_from_body (w, x, y, z) in the truth's world
+ * frame, NaN where unknown; scored[n] 1 for the samples the metrics score, else 0. Errors:
+ * ATT_E_INVALID_ARG (recording is NULL). */
+ATTH_API atth_result atth_recording_copy(const atth_recording *recording, int64_t *t_ns, double *gyro, double *accel,
+                                         double *mag, uint32_t *flags, double *truth, uint8_t *scored);
+
+/* [rec] The rotation q[4] applied on the left of every estimate before it is compared with the truth (the
+ * filters' world frame -> the truth's, e.g. magnetic -> true north); identity for BROAD. And the reference
+ * vectors the program gives filters at initialisation when the recording has them (mag_ref[3] uT and
+ * *gravity m/s^2 in the filters' world frame; ATTH_E_NO_ESTIMATE if it has none). */
+ATTH_API atth_result atth_recording_output_rotation(const atth_recording *recording, double q[4]);
+ATTH_API atth_result atth_recording_reference(const atth_recording *recording, double mag_ref[3], double *gravity);
+
+/* [any] The metrics the program scores with: their number, and the i-th id (e.g. "total_rmse",
+ * "heading_rmse"; static strings) and its unit ("deg"); both NULL for i out of range. */
+ATTH_API uint32_t atth_metric_count(void);
+ATTH_API const char *atth_metric_id(uint32_t i);
+ATTH_API const char *atth_metric_unit(uint32_t i);
+
+/* [rec] Scores estimates against the recording's truth exactly as a graph's metrics sink does: q_est[4n]
+ * (w, x, y, z, q_world_from_body in the filters' world frame, n = atth_recording_size(); a NaN row is not
+ * scored) is rotated by atth_recording_output_rotation() and compared with the truth over the scored
+ * samples. remove_offset != 0 first removes the estimates' mean earth-frame error (the metrics sink's
+ * remove_offset). values[capacity] receives the metrics in atth_metric_id() order (capacity may exceed
+ * atth_metric_count(); the rest is untouched); NaN where a metric has nothing to score. *scored (may be
+ * NULL) = the number of samples scored (0: every value is NaN). Errors: ATT_E_INVALID_ARG (NULL argument,
+ * n different from the recording's size, capacity < atth_metric_count()). */
+ATTH_API atth_result atth_recording_score(const atth_recording *recording, const double *q_est, uint64_t n,
+                                          int remove_offset, double *values, uint32_t capacity, uint64_t *scored);
+
+/* [any] Runs a graph file as `attitude run GRAPH -o output_dir -j threads` does (output_dir NULL or "":
+ * results/<experiment> under the working folder; threads 0: the graph's): plugins from the graph's
+ * plugin_paths, ATTITUDE_PLUGIN_PATH and atth_default_plugin_dir(); the output folder checked before any
+ * job; every output file written. *run_json (may be NULL) receives the run's run.json text (the jobs, their
+ * scores, the files written: read the tables from them), allocated by the library: free it with
+ * atth_free(). Errors: ATT_E_INVALID_ARG (a graph that does not parse or resolve, or an output folder that
+ * cannot be written: the message holds every problem, one a line; nothing ran), ATT_E_INTERNAL (the run
+ * had failures: a recording that could not be read, a job that failed; *run_json is still set and every
+ * other job ran; the message lists the problems). Prints nothing. */
+ATTH_API atth_result atth_run_graph(const char *graph_path, const char *output_dir, uint32_t threads, char **run_json);
+
+/* [any] Frees a string this library allocated for the caller (atth_run_graph()'s run_json); NULL is ignored. */
+ATTH_API void atth_free(void *p);
 
 #ifdef __cplusplus
 }

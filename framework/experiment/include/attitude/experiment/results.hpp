@@ -47,10 +47,26 @@ struct JobResult {
   std::size_t samples = 0;
 };
 
+// What a graph filter ran (run.json "filters"): enough to rerun it. Each parameter set holds every parameter
+// of the filter that is not read-only, in its descriptor's order, as given or as defaulted
+// (attitude/experiment/provenance.hpp).
+struct FilterProvenance {
+  std::string name;     // the graph's label
+  std::string plugin;   // the filter id
+  std::string version;  // the filter's descriptor version
+  std::string file;     // the plugin file, absolute
+  std::string frame;    // "enu" or "ned"
+  bool gated = false;
+  std::vector<std::vector<std::pair<std::string, std::string>>> param_sets;  // by JobResult::param_set
+};
+
 struct RunSummary {
   std::string experiment;
-  std::string graph_path;
+  std::string graph_path;     // absolute
   std::string graph_hash;     // FNV-1a of the graph file's text (with its bases)
+  std::string graph_text;     // the graph's text (with its bases)
+  std::string attitude_version;  // of the program that ran it ("" in a run file written before it was recorded)
+  std::vector<FilterProvenance> filters;  // by JobResult::filter_index (empty in older run files)
   std::size_t shard = 0, shards = 1;
   std::size_t jobs_total = 0; // jobs of the whole run, all shards together
   std::vector<RecordingSummary> recordings;

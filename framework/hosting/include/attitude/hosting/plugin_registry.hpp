@@ -52,6 +52,9 @@ class PluginRegistry {
   const std::vector<FilterEntry> &filters() const { return filters_; }
   const std::vector<PluginProblem> &problems() const { return problems_; }
   const std::vector<std::shared_ptr<const PluginLibrary>> &libraries() const { return libraries_; }
+  // Every folder scan() was given, in order, each once, with "(missing)" after those that are not folders:
+  // what an error about a filter no plugin provides lists.
+  const std::vector<std::string> &searched() const { return searched_; }
 
   // By exact id, or by the part after the last '.' when exactly one filter's id ends that way.
   const FilterEntry *find(const std::string &id) const;
@@ -63,6 +66,7 @@ class PluginRegistry {
   std::vector<FilterEntry> filters_;
   std::vector<PluginProblem> problems_;
   std::vector<std::string> loaded_paths_;
+  std::vector<std::string> searched_;
 };
 
 // Validates what a plugin returned; returns "" if valid, else "<field>: <problem>".

@@ -1,0 +1,35 @@
+// What a run records about what it ran (run.json "attitude_version", "graph_text" and "filters"): the
+// program's version, and for each filter of the graph its plugin (id, version, absolute file) and every
+// parameter of every parameter set as it was applied, defaults included.
+#pragma once
+
+#include <attitude/experiment/results.hpp>
+#include <attitude/plugin.h>
+
+#include <string>
+#include <vector>
+
+namespace YAML {
+class Node;
+}
+
+namespace attitude {
+
+struct Graph;
+
+// The project version this library was built as, e.g. "0.1.0".
+const char *attitude_version();
+
+// The filters of a resolved graph (resolve_graph), with their parameter sets in the runner's order: the
+// cartesian product of the written parameters' alternatives, the first parameter varying slowest.
+std::vector<FilterProvenance> filter_provenance(const Graph &g);
+
+// A parameter value as run.json records it: the shortest decimal text that reads back to the same double
+// (integers without a decimal point), an enum's label, true/false, "[a, b, c]" for a vector.
+std::string param_value_text(const att_param_desc &d, const std::vector<double> &v);
+
+// JSON of the "filters" array, and back (a missing node gives none). `where` names the file for errors.
+std::string filters_json(const std::vector<FilterProvenance> &filters);
+std::vector<FilterProvenance> filters_from(const YAML::Node &n, const std::string &where);
+
+}  // namespace attitude

@@ -1,0 +1,152 @@
+#include <attitude/core/error.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/experiment/provenance.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+
+#ifndef ATTITUDE_VERSION_STRING
+#define ATTITUDE_VERSION_STRING "0.0.0"
+#endif
+
+namespace attitude {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The shortest %.*g text that reads back to v.
+std::string shortest(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+  char buf[40];
+  // Plain notation where %g would switch to an exponent for a value that has a short plain form (10, not 1e+01).
+  const bool plain = v == 0 || (std::fabs(v) >= 1e-4 && std::fabs(v) < 1e15);
+  for (int p = 1; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v && (!plain || !std::strchr(buf, 'e'))) break;
+  }
+  return buf;
+}
+
+std::string absolute(const std::string &path) {
+  std::error_code ec;
+  const fs::path a = fs::absolute(path, ec);
+  return ec ? path : a.lexically_normal().string();
+}
+
+// The values of one parameter set: the written ones (by descriptor) from `chosen`, defaults for the rest.
+std::vector<std::pair<std::string, std::string>> resolved(const att_filter_desc &d, const std::vector<const ParamSpec *> &spec,
+                                                          const std::vector<std::size_t> &chosen) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (uint32_t k = 0; k < d.param_count; ++k) {
+    const att_param_desc &p = d.params[k];
+    if (p.flags & ATT_PF_READONLY) continue;
+    std::vector<double> v(p.default_value, p.default_value + p.count);
+    for (std::size_t i = 0; i < spec.size(); ++i)
+      if (spec[i]->desc == &p && chosen[i] < spec[i]->alternatives.size()) v = spec[i]->alternatives[chosen[i]];
+    out.emplace_back(p.key, param_value_text(p, v));
+  }
+  return out;
+}
+
+std::string quote(const std::string &s) { return json_quote(s); }
+
+// A parameter key read back: what filters_json writes must read back (as results.cpp's map keys).
+std::string param_key(const YAML::Node &k, const std::string &where) {
+  std::string s = k.as<std::string>();
+  if (s.size() > 256) throw Error(where + ": a parameter key of " + std::to_string(s.size()) + " bytes, at most 256 expected");
+  for (const unsigned char c : s)
+    if (c < 0x20 || c == 0x7f) throw Error(where + ": a parameter key holding a control character, printable text expected");
+  return s;
+}
+
+}  // namespace
+
+const char *attitude_version() { return ATTITUDE_VERSION_STRING; }
+
+std::string param_value_text(const att_param_desc &d, const std::vector<double> &v) {
+  std::string o = v.size() == 1 ? "" : "[";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) o += ", ";
+    if (d.type == ATT_PARAM_ENUM && d.enum_labels) o += d.enum_labels[static_cast<std::size_t>(v[i])];
+    else if (d.type == ATT_PARAM_BOOL) o += v[i] != 0 ? "true" : "false";
+    else o += shortest(v[i]);
+  }
+  return v.size() == 1 ? o : o + "]";
+}
+
+std::vector<FilterProvenance> filter_provenance(const Graph &g) {
+  std::vector<FilterProvenance> out;
+  for (const FilterSpec &f : g.filters) {
+    FilterProvenance p;
+    p.name = f.name;
+    p.plugin = f.entry.desc ? f.entry.desc->id : f.plugin;
+    p.version = f.entry.desc && f.entry.desc->version ? f.entry.desc->version : "";
+    p.file = f.entry.library ? absolute(f.entry.library->path) : "";
+    p.frame = f.frame == ATT_FRAME_NED ? "ned" : "enu";
+    p.gated = f.gated;
+    if (f.entry.desc) {
+      std::vector<const ParamSpec *> spec;
+      for (const auto &ps : f.params) spec.push_back(&ps);
+      // Odometer over the alternatives, the last parameter fastest (the runner's param_sets order).
+      std::vector<std::size_t> chosen(spec.size(), 0);
+      bool any_empty = false;
+      for (const auto *s : spec) any_empty = any_empty || s->alternatives.empty();
+      while (!any_empty) {
+        p.param_sets.push_back(resolved(*f.entry.desc, spec, chosen));
+        std::size_t i = spec.size();
+        while (i > 0 && ++chosen[i - 1] == spec[i - 1]->alternatives.size()) chosen[--i] = 0;
+        if (i == 0) break;
+      }
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+std::string filters_json(const std::vector<FilterProvenance> &filters) {
+  std::string o = "[";
+  for (std::size_t i = 0; i < filters.size(); ++i) {
+    const FilterProvenance &f = filters[i];
+    o += std::string(i ? "," : "") + "\n    {\"name\": " + quote(f.name) + ", \"plugin\": " + quote(f.plugin) +
+         ", \"version\": " + quote(f.version) + ", \"file\": " + quote(f.file) + ", \"frame\": " + quote(f.frame) +
+         ", \"gated\": " + (f.gated ? "true" : "false") + ",\n     \"param_sets\": [";
+    for (std::size_t s = 0; s < f.param_sets.size(); ++s) {
+      o += std::string(s ? ", " : "") + "{";
+      for (std::size_t k = 0; k < f.param_sets[s].size(); ++k)
+        o += std::string(k ? ", " : "") + quote(f.param_sets[s][k].first) + ": " + quote(f.param_sets[s][k].second);
+      o += "}";
+    }
+    o += "]}";
+  }
+  return o + (filters.empty() ? "]" : "\n  ]");
+}
+
+std::vector<FilterProvenance> filters_from(const YAML::Node &n, const std::string &where) {
+  std::vector<FilterProvenance> out;
+  if (!n) return out;
+  if (!n.IsSequence()) throw Error(where + ": filters: a list expected");
+  for (const auto &f : n) {
+    FilterProvenance p;
+    p.name = f["name"].as<std::string>();
+    p.plugin = f["plugin"].as<std::string>();
+    p.version = f["version"].as<std::string>();
+    p.file = f["file"].as<std::string>();
+    p.frame = f["frame"].as<std::string>();
+    p.gated = f["gated"].as<bool>();
+    for (const auto &set : f["param_sets"]) {
+      if (!set.IsMap()) throw Error(where + ": filter '" + p.name + "': param_sets: a mapping per set expected");
+      std::vector<std::pair<std::string, std::string>> kv;
+      for (const auto &e : set) kv.emplace_back(param_key(e.first, where + ": filter '" + p.name + "'"), e.second.as<std::string>());
+      p.param_sets.push_back(std::move(kv));
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace attitude
