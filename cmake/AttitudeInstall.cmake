@@ -30,9 +30,35 @@ configure_file(${CMAKE_CURRENT_LIST_DIR}/attitude-plugin.pc.in ${_attitude_gen}/
 install(FILES ${_attitude_gen}/attitude.pc ${_attitude_gen}/attitude-plugin.pc
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
-# The Python binding (ctypes over libattitude_host): <prefix>/<libdir>/python3/dist-packages/attitude, where it
-# finds <prefix>/<libdir>/libattitude_host.so by walking up from its own folder.
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/attitude DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages
+# The Python binding (ctypes over libattitude_host) goes where the system's python3 searches under the prefix,
+# and finds <prefix>/<libdir>/libattitude_host.so by walking up from its own folder. Debian's python3 searches
+# /usr/lib/python3/dist-packages and <prefix>/lib/python3.X/dist-packages for /usr/local; other systems
+# <prefix>/lib/python3.X/site-packages. ATTITUDE_PYTHON_INSTALL_DIR (relative to the prefix) overrides; for
+# any other prefix, `pip install ./python` is the way (python/README.md).
+if(NOT ATTITUDE_PYTHON_INSTALL_DIR)
+  find_program(ATTITUDE_INSTALL_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  find_program(ATTITUDE_INSTALL_PYTHON3 NAMES python3)
+  set(_py_dir lib/python3/dist-packages)
+  if(ATTITUDE_INSTALL_PYTHON3)
+    execute_process(COMMAND ${ATTITUDE_INSTALL_PYTHON3} -c
+      "import sysconfig; print('deb' if 'deb_system' in sysconfig.get_scheme_names() else 'other', sysconfig.get_python_version())"
+      OUTPUT_VARIABLE _py_info OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _py_rc)
+    if(_py_rc EQUAL 0)
+      separate_arguments(_py_info)
+      list(GET _py_info 0 _py_kind)
+      list(GET _py_info 1 _py_ver)
+      if(_py_kind STREQUAL "deb" AND CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+        set(_py_dir lib/python3/dist-packages)
+      elseif(_py_kind STREQUAL "deb")
+        set(_py_dir lib/python${_py_ver}/dist-packages)
+      else()
+        set(_py_dir lib/python${_py_ver}/site-packages)
+      endif()
+    endif()
+  endif()
+  set(ATTITUDE_PYTHON_INSTALL_DIR ${_py_dir} CACHE STRING "Where the Python package is installed, relative to the prefix")
+endif()
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/python/attitude DESTINATION ${ATTITUDE_PYTHON_INSTALL_DIR}
         PATTERN __pycache__ EXCLUDE PATTERN "*.pyc" EXCLUDE)
 
 # The licence, beside the package's documentation.

@@ -3,6 +3,7 @@
 # a header of an area it does not link is not on its include path).
 add_library(attitude_report STATIC
   src/charts.cpp
+  src/distributions.cpp
   src/html.cpp
   src/input.cpp
   src/model.cpp

@@ -4,10 +4,12 @@ Nothing here is compiled: the library is the one the `attitude` program's build 
 for, in order, at
 
 1. the file (or folder holding it) named by the environment variable ATTITUDE_HOST_LIBRARY;
-2. next to this package and in the install prefix around it: this folder and each of its parent folders
+2. inside the package, in _native/lib/ (where `pip install ./python` puts the library, its plugins and the
+   program);
+3. next to this package and in the install prefix around it: this folder and each of its parent folders
    (up to five levels), each directly and in its lib/, lib64/ and lib/<multiarch>/ subfolders, so that a
    package installed as <prefix>/lib/python3/dist-packages/attitude finds <prefix>/lib/libattitude_host.so;
-3. the system's library search path (ctypes.util.find_library("attitude_host")).
+4. the system's library search path (ctypes.util.find_library("attitude_host")).
 
 Struct layouts follow attitude/plugin.h (att_param_desc, att_filter_desc) and attitude/host.h
 (atth_init); Host checks atth_init's against the library at load time (atth_init_defaults writes its
@@ -113,6 +115,24 @@ _PROTOTYPES = {
     "atth_filter_gyro_bias": (_i32, [_vp, _pd]),
     "atth_filter_covariance": (_i32, [_vp, _pd]),
     "atth_filter_status": (_i32, [_vp, _pu32, ctypes.POINTER(_i64)]),
+    # API version 2: recordings, metrics, graph runs.
+    "atth_recording_read_broad": (_i32, [_cp, ctypes.POINTER(_vp)]),
+    "atth_recording_read_tyrex": (_i32, [_cp, _cp, _cp, _dbl, ctypes.POINTER(_vp)]),
+    "atth_recording_free": (None, [_vp]),
+    "atth_recording_size": (ctypes.c_uint64, [_vp]),
+    "atth_recording_name": (_cp, [_vp]),
+    "atth_recording_rate_hz": (_dbl, [_vp]),
+    "atth_recording_info_count": (_u32, [_vp]),
+    "atth_recording_info_at": (_i32, [_vp, _u32, ctypes.POINTER(_cp), ctypes.POINTER(_cp)]),
+    "atth_recording_copy": (_i32, [_vp, ctypes.POINTER(_i64), _pd, _pd, _pd, _pu32, _pd, ctypes.POINTER(ctypes.c_uint8)]),
+    "atth_recording_output_rotation": (_i32, [_vp, _pd]),
+    "atth_recording_reference": (_i32, [_vp, _pd, _pd]),
+    "atth_metric_count": (_u32, []),
+    "atth_metric_id": (_cp, [_u32]),
+    "atth_metric_unit": (_cp, [_u32]),
+    "atth_recording_score": (_i32, [_vp, _pd, ctypes.c_uint64, ctypes.c_int, _pd, _u32, ctypes.POINTER(ctypes.c_uint64)]),
+    "atth_run_graph": (_i32, [_cp, _cp, _u32, ctypes.POINTER(_vp)]),
+    "atth_free": (None, [_vp]),
 }
 
 
@@ -128,6 +148,9 @@ def candidate_paths():
     multiarch = sysconfig.get_config_var("MULTIARCH") or ""
     subdirs = ["", "lib", "lib64"] + ([os.path.join("lib", multiarch)] if multiarch else [])
     d = os.path.dirname(os.path.abspath(__file__))
+    # What `pip install ./python` puts inside the package (setup.py): _native/lib/libattitude_host.so, with
+    # the plugins in _native/lib/attitude/plugins and the program in _native/bin.
+    out.extend(_in(os.path.join(d, "_native", "lib")))
     for _ in range(6):
         for sub in subdirs:
             out.extend(_in(os.path.join(d, sub)))

@@ -3,7 +3,7 @@
 The tests check them against the library where it can tell (atth_result_name of every result code).
 """
 
-ATTH_API_VERSION = 1
+ATTH_API_VERSION = 2  # recordings, metrics and graph runs (atth_recording_*, atth_metric_*, atth_run_graph)
 ATT_INTERFACE_VERSION = 1
 
 # Results: negative = error, 0 = success, positive = warning.

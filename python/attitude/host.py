@@ -2,7 +2,8 @@
 
 Conventions (those of the plugin ABI): quaternions Hamilton, scalar first (w, x, y, z), unit,
 q_world_from_body; world frame ENU (or NED where the filter declares it); gyro rad/s, accelerometer m/s^2
-(specific force, +g on the up axis at rest), magnetometer uT; times in s (floats) or ns (integers).
+(specific force, +g on the up axis at rest), magnetometer uT; times in s (floats) or, by name (t_ns), ns
+(integers).
 
 Single-sample calls take and return plain Python numbers and tuples; Filter.update_batch takes and returns
 numpy arrays (numpy is imported there only).
@@ -368,27 +369,43 @@ class Filter:
         _check(rc)
         return s.value
 
-    def update_batch(self, t, gyro=None, accel=None, mag=None, flags=None, time_unit=None, gyro_bias=False,
-                     covariance=False):
+    def update_batch(self, t=None, gyro=None, accel=None, mag=None, flags=None, time_unit=None, gyro_bias=False,
+                     covariance=False, *, t_ns=None):
         """Processes N samples in order, exactly as N update() calls would.
 
-        t: (N,) times, seconds for a float array, nanoseconds for an integer array (time_unit 's' or 'ns'
-        overrides); gyro, accel, mag: (N, 3) arrays or None when absent; flags: None, one int for every
-        sample, or (N,) ints. Returns a BatchOutput of numpy arrays. With gyro_bias / covariance True, their
-        per-sample values are returned too: the C API's batch call (atth_filter_push_n) outputs only the
-        attitude and status, so the samples then go through atth_filter_push one by one (slower, same
-        result). On an error, the exception's .processed is the number of samples done before it.
+        Times, one of: t (N,) in seconds, a float array; or t_ns= (N,) in nanoseconds, an integer array.
+        An integer array passed as t is an error (TypeError), never read as nanoseconds: np.arange(10) is
+        ambiguous. time_unit='s' or 'ns' states the unit of t explicitly instead (then any numeric dtype).
+        gyro, accel, mag: (N, 3) arrays or None when absent; flags: None, one int for every sample, or (N,)
+        ints. Returns a BatchOutput of numpy arrays. With gyro_bias / covariance True, their per-sample values
+        are returned too: the C API's batch call (atth_filter_push_n) outputs only the attitude and status,
+        so the samples then go through atth_filter_push one by one (slower, same result). On an error, the
+        exception's .processed is the number of samples done before it.
         """
         import numpy as np
 
-        tt = np.asarray(t)
+        if (t is None) == (t_ns is None):
+            raise TypeError("update_batch: give the times as t (float seconds) or as t_ns (integer nanoseconds), "
+                            "exactly one of them")
+        if t_ns is not None:
+            if time_unit not in (None, "ns"):
+                raise ValueError("update_batch: t_ns is in nanoseconds; time_unit=%r contradicts it" % (time_unit,))
+            tt = np.asarray(t_ns)
+            if tt.size and tt.dtype.kind not in "iu":
+                raise TypeError("t_ns: integer nanoseconds expected, got a %s array (float seconds go in t)" % tt.dtype)
+            time_unit = "ns"
+        else:
+            tt = np.asarray(t)
+            if time_unit is None:
+                if tt.dtype.kind in "iu":
+                    raise TypeError("t: an integer (%s) array is not taken as seconds: pass float seconds as t, "
+                                    "integer nanoseconds as t_ns=, or say time_unit='s' or 'ns'" % tt.dtype)
+                time_unit = "s"
         if tt.ndim != 1:
             raise ValueError("t: expected shape (N,), got %s" % (tt.shape,))
         n = tt.shape[0]
         if n >= 2 ** 32:
             raise ValueError("update_batch: at most 2^32 - 1 samples per call")
-        if time_unit is None:
-            time_unit = "ns" if tt.dtype.kind in "iu" else "s"
         if time_unit not in ("s", "ns"):
             raise ValueError("time_unit must be 's' or 'ns', not %r" % (time_unit,))
         if time_unit == "ns" and tt.dtype.kind in "iu" and n and int(np.max(np.abs(tt.astype(np.int64)))) > 2 ** 53:

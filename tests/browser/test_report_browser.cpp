@@ -315,6 +315,26 @@ int main() {
               "line plot " + id + " draws its lines (" + std::to_string(drawn) + ")");
       }
     }
+    // The distributions over the two recordings: mean with spread, CDF (a step line per filter over its two
+    // recordings, ending at fraction 1 at the plot's top).
+    std::size_t n_cdf = 0, n_mean_bars = 0, n_sd = 0;
+    for (std::size_t i = 0; i < svg_tags.size(); ++i) {
+      const std::size_t p = dom.find(svg_tags[i]), e = dom.find("</svg>", p);
+      const std::string body = dom.substr(p, e - p), cls = attr(svg_tags[i], "class");
+      if (cls == "chart cdf")
+        for (const auto &t : tags(body, "<path "))
+          if (attr(t, "class") == "cdf" && attr(t, "data-n") == "2") ++n_cdf;
+      if (cls == "chart mean-sd") {
+        for (const auto &r : tags(body, "<rect "))
+          if (attr(r, "class") == "bar" && std::strtod(attr(r, "height").c_str(), nullptr) > 0) ++n_mean_bars;
+        for (const auto &l : tags(body, "<line "))
+          if (attr(l, "class") == "sd") ++n_sd;
+      }
+    }
+    check(n_cdf == 3, "the CDF draws one step line per filter over its 2 recordings (" + std::to_string(n_cdf) + ")");
+    check(n_mean_bars == 3 && n_sd == 3, "mean bars with a standard-deviation whisker per filter (" +
+                                             std::to_string(n_mean_bars) + " bars, " + std::to_string(n_sd) +
+                                             " whiskers)");
     check(svg_tags.size() == tags(html, "<svg ").size(),
           "the DOM holds every <svg> of the file (" + std::to_string(svg_tags.size()) + ")");
     check(n_bar == 2, "2 bar charts (qad, yaw)");

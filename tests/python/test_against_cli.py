@@ -79,7 +79,7 @@ class AgainstCli(unittest.TestCase):
                 np.testing.assert_allclose(ref[:, 0], self.t_ns * 1e-9, rtol=0, atol=1e-9)
                 f = self.host.create(plugin, rate_hz=RATE, params=params)  # the runner passes the rate too
                 f.initialize()
-                res = f.update_batch(self.t_ns, self.gyro, self.accel, self.mag)
+                res = f.update_batch(t_ns=self.t_ns, gyro=self.gyro, accel=self.accel, mag=self.mag)
                 self.assertEqual(res.q.shape, (n, 4))
                 self.assertTrue(np.array_equal(np.isnan(res.q), np.isnan(ref[:, 1:])), "NaN rows differ")
                 has = ~np.isnan(res.q[:, 0])

@@ -194,7 +194,7 @@ class Running(unittest.TestCase):
         g.initialize(q0=(1, 0, 0, 0), t_ns=0)
         t_ns, gyro = constant_rate(200, 100.0, (0.0, 0.0, 0.5))
         t_ns = t_ns + 10_000_000  # the first sample one step after the initial attitude
-        res = g.update_batch(t_ns, gyro)
+        res = g.update_batch(t_ns=t_ns, gyro=gyro)
         ang = 0.5 * t_ns * 1e-9
         want = np.column_stack([np.cos(ang / 2), 0 * ang, 0 * ang, np.sin(ang / 2)])
         np.testing.assert_allclose(res.q, want, rtol=0, atol=1e-13)
@@ -206,7 +206,7 @@ class Running(unittest.TestCase):
         b = self.host.create("madgwick")
         a.initialize()
         b.initialize()
-        batch = a.update_batch(t_ns, gyro, accel, mag)
+        batch = a.update_batch(t_ns=t_ns, gyro=gyro, accel=accel, mag=mag)
         for i in range(len(t_ns)):
             out = b.update(t_ns=int(t_ns[i]), gyro=gyro[i], accel=accel[i], mag=mag[i])
             self.assertEqual(out.t_ns, int(t_ns[i]))
@@ -216,7 +216,7 @@ class Running(unittest.TestCase):
         # sample is the filter's.
         c = self.host.create("madgwick")
         c.initialize()
-        slow = c.update_batch(t_ns, gyro, accel, mag, gyro_bias=True)
+        slow = c.update_batch(t_ns=t_ns, gyro=gyro, accel=accel, mag=mag, gyro_bias=True)
         self.assertTrue(np.array_equal(slow.q, batch.q))
         self.assertTrue(np.array_equal(slow.status, batch.status))
         self.assertEqual(tuple(slow.gyro_bias[-1]), c.gyro_bias)
@@ -231,7 +231,7 @@ class Running(unittest.TestCase):
         b = self.host.create("mahony")
         a.initialize()
         b.initialize()
-        qa = a.update_batch(t_ns, gyro, accel, mag).q
+        qa = a.update_batch(t_ns=t_ns, gyro=gyro, accel=accel, mag=mag).q
         qb = b.update_batch(np.arange(n) / 100.0, gyro, accel, mag).q
         self.assertTrue(np.array_equal(qa, qb))
 
@@ -313,7 +313,7 @@ class Errors(unittest.TestCase):
         p.initialize()
         t_ns, gyro = constant_rate(100, 100.0, (0.1, 0.0, 0.0))
         with self.assertRaises(attitude.NumericError) as c:
-            p.update_batch(t_ns, gyro)
+            p.update_batch(t_ns=t_ns, gyro=gyro)
         self.assertEqual(c.exception.processed, 5)
         self.assertIn("failed on purpose", str(c.exception))
         p.close()

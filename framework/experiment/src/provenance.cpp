@@ -1,9 +1,8 @@
+#include <yaml-cpp/yaml.h>
+
 #include <attitude/core/error.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/provenance.hpp>
-
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,7 +38,8 @@ std::string absolute(const std::string &path) {
 }
 
 // The values of one parameter set: the written ones (by descriptor) from `chosen`, defaults for the rest.
-std::vector<std::pair<std::string, std::string>> resolved(const att_filter_desc &d, const std::vector<const ParamSpec *> &spec,
+std::vector<std::pair<std::string, std::string>> resolved(const att_filter_desc &d,
+                                                          const std::vector<const ParamSpec *> &spec,
                                                           const std::vector<std::size_t> &chosen) {
   std::vector<std::pair<std::string, std::string>> out;
   for (uint32_t k = 0; k < d.param_count; ++k) {
@@ -53,28 +53,37 @@ std::vector<std::pair<std::string, std::string>> resolved(const att_filter_desc 
   return out;
 }
 
-std::string quote(const std::string &s) { return json_quote(s); }
+std::string quote(const std::string &s) {
+  return json_quote(s);
+}
 
 // A parameter key read back: what filters_json writes must read back (as results.cpp's map keys).
 std::string param_key(const YAML::Node &k, const std::string &where) {
   std::string s = k.as<std::string>();
-  if (s.size() > 256) throw Error(where + ": a parameter key of " + std::to_string(s.size()) + " bytes, at most 256 expected");
+  if (s.size() > 256)
+    throw Error(where + ": a parameter key of " + std::to_string(s.size()) + " bytes, at most 256 expected");
   for (const unsigned char c : s)
-    if (c < 0x20 || c == 0x7f) throw Error(where + ": a parameter key holding a control character, printable text expected");
+    if (c < 0x20 || c == 0x7f)
+      throw Error(where + ": a parameter key holding a control character, printable text expected");
   return s;
 }
 
 }  // namespace
 
-const char *attitude_version() { return ATTITUDE_VERSION_STRING; }
+const char *attitude_version() {
+  return ATTITUDE_VERSION_STRING;
+}
 
 std::string param_value_text(const att_param_desc &d, const std::vector<double> &v) {
   std::string o = v.size() == 1 ? "" : "[";
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (i) o += ", ";
-    if (d.type == ATT_PARAM_ENUM && d.enum_labels) o += d.enum_labels[static_cast<std::size_t>(v[i])];
-    else if (d.type == ATT_PARAM_BOOL) o += v[i] != 0 ? "true" : "false";
-    else o += shortest(v[i]);
+    if (d.type == ATT_PARAM_ENUM && d.enum_labels)
+      o += d.enum_labels[static_cast<std::size_t>(v[i])];
+    else if (d.type == ATT_PARAM_BOOL)
+      o += v[i] != 0 ? "true" : "false";
+    else
+      o += shortest(v[i]);
   }
   return v.size() == 1 ? o : o + "]";
 }
@@ -141,7 +150,8 @@ std::vector<FilterProvenance> filters_from(const YAML::Node &n, const std::strin
     for (const auto &set : f["param_sets"]) {
       if (!set.IsMap()) throw Error(where + ": filter '" + p.name + "': param_sets: a mapping per set expected");
       std::vector<std::pair<std::string, std::string>> kv;
-      for (const auto &e : set) kv.emplace_back(param_key(e.first, where + ": filter '" + p.name + "'"), e.second.as<std::string>());
+      for (const auto &e : set)
+        kv.emplace_back(param_key(e.first, where + ": filter '" + p.name + "'"), e.second.as<std::string>());
       p.param_sets.push_back(std::move(kv));
     }
     out.push_back(std::move(p));

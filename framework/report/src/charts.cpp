@@ -260,6 +260,7 @@ Polyline decimate(const std::vector<double> &t, const std::vector<double> &y, do
 }  // namespace
 
 std::string line_plot(const LinePlot &p) {
+  const double W = p.width > 0 ? p.width : kWidth;
   double t0 = std::numeric_limits<double>::infinity(), t1 = -t0, y0 = t0, y1 = -t0;
   for (const auto &l : p.lines) {
     const std::size_t n = std::min(l.t->size(), l.y->size());
@@ -274,6 +275,7 @@ std::string line_plot(const LinePlot &p) {
   if (!(y1 >= y0)) y0 = 0, y1 = 1;
   for (const auto &r : p.references) y0 = std::min(y0, r.second), y1 = std::max(y1, r.second);
   if (p.include_zero) y0 = std::min(y0, 0.0), y1 = std::max(y1, 0.0);
+  if (std::isfinite(p.y_lo) && std::isfinite(p.y_hi)) y0 = std::min(y0, p.y_lo), y1 = std::max(y1, p.y_hi);
 
   std::vector<LegendItem> legend;
   for (const auto &l : p.lines) legend.push_back({l.label, l.color, true, l.dashed});
@@ -283,14 +285,14 @@ std::string line_plot(const LinePlot &p) {
     for (uint8_t s : *p.mask) unscored = unscored || !s;
   if (unscored) legend.push_back({"not scored", "", false, false, true});
 
-  const double inner_w = kWidth - kLeft - kRight, inner_h = 220;
+  const double inner_w = W - kLeft - kRight, inner_h = p.plot_height > 0 ? p.plot_height : 220;
   const double top = 10 + legend_height(legend, inner_w) + 8, bottom_y = top + inner_h, height = bottom_y + 46;
   const Ticks yt = nice_ticks(y0, y1, 5);
   Ticks xt = nice_ticks(t0, t1, 10);
   auto x_of = [&](double t) { return kLeft + (t - t0) / (t1 - t0) * inner_w; };
   auto y_of = [&](double v) { return bottom_y - (v - yt.lo) / (yt.hi - yt.lo) * inner_h; };
 
-  Svg svg(kWidth, height, "chart line-plot", p.id, p.label);
+  Svg svg(W, height, "chart line-plot", p.id, p.label);
   draw_legend(svg, legend, kLeft, 6, inner_w);
   if (unscored) {
     // Runs of not-scored samples, each up to the next sample's time.
@@ -309,7 +311,7 @@ std::string line_plot(const LinePlot &p) {
       i = j;
     }
   }
-  y_axis(svg, yt, kLeft, kWidth - kRight, top, bottom_y, p.y_label);
+  y_axis(svg, yt, kLeft, W - kRight, top, bottom_y, p.y_label);
   // Time ticks inside the data's range.
   std::string ticks;
   for (double v : xt.values) {
@@ -320,10 +322,9 @@ std::string line_plot(const LinePlot &p) {
   }
   svg.path(ticks, "fill=\"none\" stroke=\"#57606a\" stroke-width=\"1\"");
   svg.text(kLeft + inner_w / 2, height - 8, "time (s)", "class=\"ax\" text-anchor=\"middle\"");
-  if (yt.lo < 0 && yt.hi > 0)
-    svg.line(kLeft, y_of(0), kWidth - kRight, y_of(0), "stroke=\"#8c959f\" stroke-width=\"1\"");
+  if (yt.lo < 0 && yt.hi > 0) svg.line(kLeft, y_of(0), W - kRight, y_of(0), "stroke=\"#8c959f\" stroke-width=\"1\"");
   for (const auto &r : p.references)
-    svg.line(kLeft, y_of(r.second), kWidth - kRight, y_of(r.second),
+    svg.line(kLeft, y_of(r.second), W - kRight, y_of(r.second),
              "stroke=\"#57606a\" stroke-width=\"1.2\" stroke-dasharray=\"5 4\"");
   const int nb = static_cast<int>(std::lround(inner_w));
   for (const auto &l : p.lines) {
@@ -334,7 +335,7 @@ std::string line_plot(const LinePlot &p) {
             (l.dashed ? " stroke-dasharray=\"5 3\"" : "") + "><title>" + esc(l.label) + "</title></path>");
   }
   svg.raw("<path d=\"M" + fixed(kLeft, 1) + " " + fixed(top, 1) + "V" + fixed(bottom_y, 1) + "H" +
-          fixed(kWidth - kRight, 1) + "\" fill=\"none\" stroke=\"#57606a\" stroke-width=\"1\"/>");
+          fixed(W - kRight, 1) + "\" fill=\"none\" stroke=\"#57606a\" stroke-width=\"1\"/>");
   return svg.str();
 }
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 #include <set>
 
 #include "report_internal.hpp"
@@ -42,7 +43,8 @@ section.card>h2+.sub{color:var(--muted);font-size:12.5px;margin:0 0 12px}
 h3{font-size:15px;margin:18px 0 6px;font-weight:620}
 .muted{color:var(--muted)}
 .note{color:var(--muted);font-size:12.5px;margin:6px 0 0}
-.scroll{overflow-x:auto;margin:8px 0}
+.scroll{overflow-x:auto;max-width:100%;margin:8px 0}
+section.card.wide{width:calc(100vw - 32px);max-width:1880px;position:relative;left:50%;transform:translateX(-50%)}
 table{border-collapse:collapse;font-variant-numeric:tabular-nums;font-size:13px}
 th,td{padding:4px 10px;text-align:left;white-space:nowrap;border-bottom:1px solid var(--soft)}
 thead th{position:sticky;top:0;background:#f6f8fa;border-bottom:1px solid var(--line);font-weight:600;font-size:12.5px}
@@ -66,6 +68,7 @@ svg .ax{font-size:12px;fill:#1f2328;font-weight:600}
 svg .lg{font-size:12px;fill:#1f2328}
 svg .val{font-size:10px;fill:#3d444d}
 svg .na{font-size:12px;fill:#b42318}
+.multiples{display:grid;grid-template-columns:repeat(auto-fill,minmax(440px,1fr));gap:6px 14px}
 .chips{display:flex;flex-wrap:wrap;gap:6px;margin:2px 0 8px}
 .chip{font-size:12px;background:var(--soft);border-radius:99px;padding:1px 9px;color:#3d444d}
 .chip b{font-weight:600}
@@ -167,6 +170,27 @@ void toc(std::string &o, const ReportData &d) {
   o += "</nav>";
 }
 
+// The data sets' licenses and citations, and the end of the "what was run" section.
+void data_sets(std::string &o, const RunSummary &r) {
+  // Data sets: licenses and citations.
+  std::vector<std::array<std::string, 3>> sets;
+  for (const auto &x : r.recordings) {
+    auto get = [&](const char *k) {
+      auto it = x.info.find(k);
+      return it == x.info.end() ? std::string() : it->second;
+    };
+    std::array<std::string, 3> s = {get("dataset"), get("license"), get("citation")};
+    if ((!s[1].empty() || !s[2].empty()) && std::find(sets.begin(), sets.end(), s) == sets.end()) sets.push_back(s);
+  }
+  if (!sets.empty()) {
+    o += "<h3>Data</h3>";
+    for (const auto &s : sets)
+      o += "<p class=\"cite\"><b>" + esc(s[0].empty() ? "recordings" : s[0]) + "</b>" +
+           (s[1].empty() ? "" : " — license " + esc(s[1])) + (s[2].empty() ? "" : ". Cite: " + esc(s[2])) + "</p>";
+  }
+  o += "</section>";
+}
+
 void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
   const RunSummary &r = d.run;
   o += "<section class=\"card\" id=\"run\"><h2>What was run</h2><div class=\"sub\">" +
@@ -250,7 +274,8 @@ void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
   // Filters with their parameters.
   if (!r.filters.empty()) {
     filters_from_provenance(o, d, palette);
-  } else {
+    return data_sets(o, r);
+  }
   o += "<details open><summary>Filters</summary><div class=\"scroll\"><table><thead><tr><th>filter</th><th>plugin</th>"
        "<th>parameters</th><th class=\"num\">jobs ok</th><th class=\"num\">time/sample<span "
        "class=\"unit\">µs</span></th></tr></thead><tbody>";
@@ -304,25 +329,8 @@ void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
   o += "</tbody></table></div>";
   if (!d.graph_note.empty()) o += "<p class=\"note\">Only swept parameters are listed: " + esc(d.graph_note) + ".</p>";
   o += "</details>";
-  }
 
-  // Data sets: licenses and citations.
-  std::vector<std::array<std::string, 3>> sets;
-  for (const auto &x : r.recordings) {
-    auto get = [&](const char *k) {
-      auto it = x.info.find(k);
-      return it == x.info.end() ? std::string() : it->second;
-    };
-    std::array<std::string, 3> s = {get("dataset"), get("license"), get("citation")};
-    if ((!s[1].empty() || !s[2].empty()) && std::find(sets.begin(), sets.end(), s) == sets.end()) sets.push_back(s);
-  }
-  if (!sets.empty()) {
-    o += "<h3>Data</h3>";
-    for (const auto &s : sets)
-      o += "<p class=\"cite\"><b>" + esc(s[0].empty() ? "recordings" : s[0]) + "</b>" +
-           (s[1].empty() ? "" : " — license " + esc(s[1])) + (s[2].empty() ? "" : ". Cite: " + esc(s[2])) + "</p>";
-  }
-  o += "</section>";
+  data_sets(o, r);
 }
 
 void problems(std::string &o, const RunSummary &r) {
@@ -335,10 +343,14 @@ void problems(std::string &o, const RunSummary &r) {
 
 // ------------------------------------------------------------------------------------------ tables
 
+constexpr std::size_t kWideColumns = 9;
+
 void table_section(std::string &o, const TableFile &t, Palette &palette,
                    const std::vector<std::string> &filter_labels) {
   const TableModel m = model_of(t);
-  o += "<section class=\"card\" id=\"t-" + anchor(t.name) + "\"><h2>" + esc(t.title.empty() ? t.name : t.title) +
+  // A table wider than the page's column takes the window's width (and scrolls beyond it).
+  const bool wide = t.columns.size() > kWideColumns;
+  o += std::string("<section class=\"card") + (wide ? " wide" : "") + "\" id=\"t-" + anchor(t.name) + "\"><h2>" + esc(t.title.empty() ? t.name : t.title) +
        "</h2><div class=\"sub\">" + esc(t.name) + ".json · " + std::to_string(t.rows.size()) + " row(s)</div>";
   // The headline: the best filter of each metric column, over the means when there are several recordings.
   if (m.scores &&
@@ -406,6 +418,29 @@ void table_section(std::string &o, const TableFile &t, Palette &palette,
 
 // ------------------------------------------------------------------------------------------ time plots
 
+// More lines than this in one time plot become small multiples: one plot per filter, two per row, on one
+// shared y range.
+constexpr std::size_t kOverlayMax = 3;
+
+std::string small_multiples(const LinePlot &all) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto &l : all.lines)
+    for (double v : *l.y)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  std::string o = "<div class=\"multiples\">";
+  for (std::size_t i = 0; i < all.lines.size(); ++i) {
+    LinePlot p = all;
+    p.lines = {all.lines[i]};
+    p.id = all.id + "-" + std::to_string(i);
+    p.label = all.label + " — " + all.lines[i].label;
+    p.width = 470;
+    p.plot_height = 130;
+    p.y_lo = lo, p.y_hi = hi;
+    o += line_plot(p);
+  }
+  return o + "</div>";
+}
+
 void recording_section(std::string &o, const ReportData &d, const RecordingSeries &rs, Palette &palette,
                        bool broad_metrics) {
   const RecordingSummary &rec = d.run.recordings[rs.recording];
@@ -448,7 +483,7 @@ void recording_section(std::string &o, const ReportData &d, const RecordingSerie
       if (const auto *col = s.column(mt.column)) p.lines.push_back({label, palette.color(label), &s.t, col});
     if (p.lines.empty()) continue;
     o += "<figure><figcaption>" + esc(mt.title) + " <span class=\"muted\">— " + esc(mt.note) + "</span></figcaption>" +
-         line_plot(p) + "</figure>";
+         (p.lines.size() > kOverlayMax ? small_multiples(p) : line_plot(p)) + "</figure>";
   }
   if (rs.data)
     if (const auto *mag = rs.data->column("mag_norm")) {
@@ -494,6 +529,7 @@ std::string page(const ReportData &d, const ReportOptions &opt) {
       broad_metrics = broad_metrics || c == "total" || c == "heading" || c == "inclination";
     table_section(o, t, palette, d.filter_labels);
   }
+  distributions_section(o, d, palette);
   for (const auto &s : d.series) recording_section(o, d, s, palette, broad_metrics);
   o += "<footer>Written by attitude from " + esc(d.run_file) +
        ". One self-contained file: no script, nothing loaded from elsewhere.</footer></main></body></html>\n";

@@ -25,8 +25,10 @@ std::string params_text(const FilterProvenance &f) {
   for (std::size_t k = 0; k < f.param_sets[0].size(); ++k) {
     bool same = true;
     for (const auto &set : f.param_sets) same = same && k < set.size() && set[k] == f.param_sets[0][k];
-    if (same) shared.push_back(f.param_sets[0][k]);
-    else varying.push_back(f.param_sets[0][k].first);
+    if (same)
+      shared.push_back(f.param_sets[0][k]);
+    else
+      varying.push_back(f.param_sets[0][k].first);
   }
   std::string s = kv_text(shared);
   s += (s.empty() ? "" : "; ") + std::to_string(f.param_sets.size()) + " sets of " + [&] {
@@ -58,12 +60,14 @@ void filters_from_provenance(std::string &o, const ReportData &d, Palette &palet
     if (f.frame == "ned") params += (params.empty() ? "" : ", ") + std::string("frame=ned");
     if (f.gated) params += (params.empty() ? "" : "; ") + std::string("gated");
     const bool one_label = std::find(d.filter_labels.begin(), d.filter_labels.end(), f.name) != d.filter_labels.end();
-    o += "<tr><td>" + (one_label ? "<span class=\"dot\" style=\"background:" + palette.color(f.name) + "\"></span>" : std::string()) +
-         esc(f.name) + "</td><td title=\"" + esc(f.file) + "\">" + esc(f.plugin) + "<div class=\"muted\" style=\"font-size:11px\">" +
-         esc(f.file) + "</div></td><td>" + esc(f.version) + "</td><td class=\"wrap\">" +
-         (params.empty() ? "<span class=\"muted\">no parameters</span>" : esc(params)) + "</td><td class=\"num\">" +
-         std::to_string(ok) + "/" + std::to_string(n) + "</td><td class=\"num\">" +
-         (timed ? fixed(sum / static_cast<double>(timed), 3) : "–") + "</td></tr>";
+    o +=
+        "<tr><td>" +
+        (one_label ? "<span class=\"dot\" style=\"background:" + palette.color(f.name) + "\"></span>" : std::string()) +
+        esc(f.name) + "</td><td title=\"" + esc(f.file) + "\">" + esc(f.plugin) +
+        "<div class=\"muted\" style=\"font-size:11px\">" + esc(f.file) + "</div></td><td>" + esc(f.version) +
+        "</td><td class=\"wrap\">" + (params.empty() ? "<span class=\"muted\">no parameters</span>" : esc(params)) +
+        "</td><td class=\"num\">" + std::to_string(ok) + "/" + std::to_string(n) + "</td><td class=\"num\">" +
+        (timed ? fixed(sum / static_cast<double>(timed), 3) : "–") + "</td></tr>";
     // Each set in full when there are several (the table above names only what they share).
     if (f.param_sets.size() > 1)
       for (std::size_t s = 0; s < f.param_sets.size(); ++s)

@@ -10,6 +10,7 @@
 #include <attitude/experiment/results.hpp>
 #include <attitude/report/report.hpp>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -203,6 +204,10 @@ struct LinePlot {
   const std::vector<uint8_t> *mask = nullptr;
   bool include_zero = true;
   std::vector<std::pair<std::string, double>> references;  // dashed horizontal lines: label, value
+  double width = 0;                                        // px; 0 = the page's content width
+  double plot_height = 0;                                  // px of the plot area; 0 = 220
+  // The y range at least covers [y_lo, y_hi] when both are finite (small multiples share one range).
+  double y_lo = std::numeric_limits<double>::quiet_NaN(), y_hi = std::numeric_limits<double>::quiet_NaN();
 };
 std::string line_plot(const LinePlot &p);
 
@@ -214,5 +219,11 @@ std::string page(const ReportData &d, const ReportOptions &options);
 
 // The "Filters" table from run.json's provenance (d.run.filters, which must not be empty).
 void filters_from_provenance(std::string &o, const ReportData &d, Palette &palette);
+
+// ---------------------------------------------------------------- distributions (distributions.cpp)
+
+// The "Distributions" section: a score's mean and spread, CDF and box plots per recording group per filter,
+// and the score against each filter's swept parameter (nothing when there is one recording and no sweep).
+void distributions_section(std::string &o, const ReportData &d, Palette &palette);
 
 }  // namespace attitude::report

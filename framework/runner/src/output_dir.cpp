@@ -1,8 +1,7 @@
-#include <attitude/runner/output_dir.hpp>
-
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <attitude/runner/output_dir.hpp>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>

@@ -3,6 +3,7 @@
 // body runs in guard(); nothing the caller allocated is freed here.
 #include <attitude/host.h>
 
+#include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/metrics.hpp>
 #include <attitude/core/recording.hpp>
@@ -13,8 +14,6 @@
 #include <attitude/runner/output_dir.hpp>
 #include <attitude/runner/runner.hpp>
 #include <attitude/smartphone/pipeline.hpp>
-
-#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -101,8 +100,8 @@ ATTH_API atth_result atth_recording_read_tyrex(const char *root, const char *wmm
     for (const auto &e : all)
       if (e.recording == name) hit = &e;
     if (!hit)
-      fail(ATTH_E_NOT_FOUND, "no recording '" + std::string(name) + "' under " + root + " (" +
-                                 std::to_string(all.size()) + " present)");
+      fail(ATTH_E_NOT_FOUND,
+           "no recording '" + std::string(name) + "' under " + root + " (" + std::to_string(all.size()) + " present)");
     attitude::TyrexCalibrationCache cache;
     attitude::Recording r;
     try {
@@ -115,7 +114,9 @@ ATTH_API atth_result atth_recording_read_tyrex(const char *root, const char *wmm
   });
 }
 
-ATTH_API void atth_recording_free(atth_recording *recording) { delete recording; }
+ATTH_API void atth_recording_free(atth_recording *recording) {
+  delete recording;
+}
 
 ATTH_API uint64_t atth_recording_size(const atth_recording *recording) {
   return guard_value("atth_recording_size", uint64_t{0}, [&] { return uint64_t{rec_of(recording).rec.size()}; });
@@ -140,7 +141,8 @@ ATTH_API atth_result atth_recording_info_at(const atth_recording *recording, uin
   return guard("atth_recording_info_at", [&] {
     const atth_recording &r = rec_of(recording);
     if (i >= r.info.size())
-      fail(ATTH_E_NOT_FOUND, "index " + std::to_string(i) + " out of range (" + std::to_string(r.info.size()) + " properties)");
+      fail(ATTH_E_NOT_FOUND,
+           "index " + std::to_string(i) + " out of range (" + std::to_string(r.info.size()) + " properties)");
     if (key) *key = r.info[i].first.c_str();
     if (value) *value = r.info[i].second.c_str();
     return static_cast<atth_result>(ATT_OK);
@@ -187,14 +189,18 @@ ATTH_API atth_result atth_recording_reference(const atth_recording *recording, d
   });
 }
 
-ATTH_API uint32_t atth_metric_count(void) { return static_cast<uint32_t>(attitude::metric_catalog().size()); }
+ATTH_API uint32_t atth_metric_count(void) {
+  return static_cast<uint32_t>(attitude::metric_catalog().size());
+}
 
 ATTH_API const char *atth_metric_id(uint32_t i) {
   const auto &c = attitude::metric_catalog();
   return i < c.size() ? c[i].id : nullptr;
 }
 
-ATTH_API const char *atth_metric_unit(uint32_t i) { return i < attitude::metric_catalog().size() ? "deg" : nullptr; }
+ATTH_API const char *atth_metric_unit(uint32_t i) {
+  return i < attitude::metric_catalog().size() ? "deg" : nullptr;
+}
 
 ATTH_API atth_result atth_recording_score(const atth_recording *recording, const double *q_est, uint64_t n,
                                           int remove_offset, double *values, uint32_t capacity, uint64_t *scored) {
@@ -204,9 +210,11 @@ ATTH_API atth_result atth_recording_score(const atth_recording *recording, const
     need(values, "values");
     const auto &catalog = attitude::metric_catalog();
     if (n != r.size())
-      fail(ATT_E_INVALID_ARG, "n = " + std::to_string(n) + " estimates for a recording of " + std::to_string(r.size()) + " samples");
+      fail(ATT_E_INVALID_ARG,
+           "n = " + std::to_string(n) + " estimates for a recording of " + std::to_string(r.size()) + " samples");
     if (capacity < catalog.size())
-      fail(ATT_E_INVALID_ARG, "capacity " + std::to_string(capacity) + " < " + std::to_string(catalog.size()) + " metrics");
+      fail(ATT_E_INVALID_ARG,
+           "capacity " + std::to_string(capacity) + " < " + std::to_string(catalog.size()) + " metrics");
     // As the runner: the output rotation on the left, NaN rows unscored, optionally the mean error removed.
     const bool rotate = !r.output_rotation.isApprox(Quat::Identity(), 0.0);
     std::vector<Quat> est(r.size());
@@ -283,6 +291,8 @@ ATTH_API atth_result atth_run_graph(const char *graph_path, const char *output_d
   });
 }
 
-ATTH_API void atth_free(void *p) { std::free(p); }
+ATTH_API void atth_free(void *p) {
+  std::free(p);
+}
 
 }  // extern "C"

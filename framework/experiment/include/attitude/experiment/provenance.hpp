@@ -3,9 +3,9 @@
 // parameter of every parameter set as it was applied, defaults included.
 #pragma once
 
-#include <attitude/experiment/results.hpp>
 #include <attitude/plugin.h>
 
+#include <attitude/experiment/results.hpp>
 #include <string>
 #include <vector>
 

@@ -3,7 +3,6 @@
 #pragma once
 
 #include <attitude/experiment/graph.hpp>
-
 #include <string>
 #include <vector>
 

@@ -1,0 +1,174 @@
+// What run.json records about what ran (every parameter as applied, the plugin, the versions, the graph), the
+// output folder checked before any job, and plugin_paths relative to the graph file.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <attitude/experiment/graph.hpp>
+#include <attitude/experiment/provenance.hpp>
+#include <attitude/experiment/results.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/runner/output_dir.hpp>
+#include <attitude/runner/runner.hpp>
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "support.hpp"
+
+using namespace attitude;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kTrial = test::source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+
+int run_cli(const std::string &args, std::string *out = nullptr) {
+  static const std::string dir = test::temp_dir("prov-cli");
+  const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
+  const int rc = std::system(cmd.c_str());
+  if (out) *out = std::string(read_file(dir + "/out")) + read_file(dir + "/err");
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+const std::string &value_of(const std::vector<std::pair<std::string, std::string>> &set, const std::string &key) {
+  for (const auto &kv : set)
+    if (kv.first == key) return kv.second;
+  FAIL("no parameter " << key);
+  static const std::string none;
+  return none;
+}
+
+}  // namespace
+
+TEST_CASE("param_value_text reads back to the same value", "[provenance]") {
+  att_param_desc d{};
+  d.type = ATT_PARAM_F64;
+  d.count = 1;
+  for (double v : {0.1, 0.12, 10.0, 1e-7, 3e20, -2.5, 0.0, 1.0 / 3.0, 286.0}) {
+    const std::string s = param_value_text(d, {v});
+    CHECK(std::strtod(s.c_str(), nullptr) == v);
+  }
+  CHECK(param_value_text(d, {10.0}) == "10");
+  CHECK(param_value_text(d, {0.003}) == "0.003");
+  d.count = 3;
+  CHECK(param_value_text(d, {1, 0.5, -2}) == "[1, 0.5, -2]");
+  d.count = 1;
+  d.type = ATT_PARAM_BOOL;
+  CHECK(param_value_text(d, {1}) == "true");
+  d.type = ATT_PARAM_ENUM;
+  const char *labels[] = {"full", "half", nullptr};
+  d.enum_labels = labels;
+  CHECK(param_value_text(d, {1}) == "half");
+}
+
+TEST_CASE("run.json records every parameter as applied, the plugin and the versions, and reads them back",
+          "[provenance]") {
+  const RunSummary s = test::run_graph_text(
+      "prov", "experiment: prov\ninputs: [{type: broad, paths: [\"" + kTrial +
+                  "\"]}]\nfilters:\n  - {plugin: madgwick, params: {beta: [0.05, 0.1], zeta: 0}}\n  - gyro\n"
+                  "sinks: [{type: metrics, metrics: [total_rmse], print: false}]\n");
+  REQUIRE(s.ok());
+  CHECK(s.attitude_version == std::string(attitude_version()));
+  CHECK(fs::path(s.graph_path).is_absolute());
+  CHECK(s.graph_text.find("experiment: prov") != std::string::npos);
+  REQUIRE(s.filters.size() == 2);
+  const FilterProvenance &mw = s.filters[0];
+  const FilterEntry &entry = test::filter("madgwick");
+  CHECK(mw.plugin == "madgwick");
+  CHECK(mw.version == entry.desc->version);
+  CHECK(fs::path(mw.file).is_absolute());
+  CHECK(fs::equivalent(mw.file, entry.library->path));
+  CHECK(mw.frame == "enu");
+  CHECK_FALSE(mw.gated);
+  // Two sets (by the jobs' param_set), each with every writable parameter of the descriptor, in its order.
+  REQUIRE(mw.param_sets.size() == 2);
+  std::size_t writable = 0;
+  for (uint32_t k = 0; k < entry.desc->param_count; ++k)
+    writable += (entry.desc->params[k].flags & ATT_PF_READONLY) ? 0 : 1;
+  for (const auto &set : mw.param_sets) CHECK(set.size() == writable);
+  CHECK(value_of(mw.param_sets[0], "beta") == "0.05");
+  CHECK(value_of(mw.param_sets[1], "beta") == "0.1");
+  CHECK(value_of(mw.param_sets[0], "zeta") == "0");
+  // A parameter the graph does not name is recorded with its default.
+  for (uint32_t k = 0; k < entry.desc->param_count; ++k) {
+    const att_param_desc &p = entry.desc->params[k];
+    if (std::string(p.key) == "beta" || std::string(p.key) == "zeta" || (p.flags & ATT_PF_READONLY)) continue;
+    CHECK(value_of(mw.param_sets[0], p.key) ==
+          param_value_text(p, std::vector<double>(p.default_value, p.default_value + p.count)));
+  }
+  for (const auto &j : s.jobs)
+    if (j.filter_index == 0) CHECK(value_of(mw.param_sets[j.param_set], "beta") == j.param_labels.at(0).second);
+  // Written and read back whole.
+  const std::string path =
+      (fs::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-prov") / "out" / "run.json")
+          .string();
+  const RunSummary back = read_run_json(path);
+  CHECK(back.attitude_version == s.attitude_version);
+  CHECK(back.graph_text == s.graph_text);
+  REQUIRE(back.filters.size() == 2);
+  CHECK(back.filters[0].param_sets == mw.param_sets);
+  CHECK(back.filters[1].plugin == "gyro");
+  CHECK(run_to_json(back) == run_to_json(s));
+}
+
+TEST_CASE("an unwritable output folder or a sink writing outside it fails before any job", "[provenance]") {
+  Graph g = parse_graph_text(
+      "experiment: o\ninputs: [{type: broad, paths: [x.mat]}]\nfilters: [gyro]\n"
+      "sinks: [{type: metrics, metrics: [total_rmse], out: ../../escape}, {type: estimates, dir: /abs}]\n",
+      "o.yaml", "/tmp");
+  const std::string ok_dir = test::temp_dir("outdir") + "/a/b";
+  const auto bad = check_output_dir(g, ok_dir);
+  REQUIRE(bad.size() == 2);
+  CHECK(bad[0].find("sinks[0].out: '../../escape' would be written outside the output folder") != std::string::npos);
+  CHECK(bad[1].find("sinks[1].dir: '/abs'") != std::string::npos);
+  CHECK(fs::is_directory(ok_dir));  // created
+  CHECK(fs::is_empty(ok_dir));      // the probe removed
+  g.sinks[0].out = "sub/../fine";
+  g.sinks[1].dir = "estimates";
+  CHECK(check_output_dir(g, ok_dir).empty());
+  const auto nope = check_output_dir(g, "/proc/attitude-nope");
+  REQUIRE(nope.size() == 1);
+  CHECK(nope[0].rfind("/proc/attitude-nope: cannot create the output folder", 0) == 0);
+  // A file where the folder should be.
+  std::ofstream(ok_dir + "/file") << "x";
+  const auto file = check_output_dir(g, ok_dir + "/file");
+  REQUIRE(file.size() == 1);
+  CHECK(file[0].find(ok_dir + "/file") == 0);
+}
+
+TEST_CASE("attitude run -o /proc/nope fails at once with exit 2 and runs nothing", "[provenance][cli]") {
+  const std::string dir = test::temp_dir("prov-cli-graph");
+  std::ofstream(dir + "/g.yaml") << "experiment: nope\ninputs: [{type: broad, paths: [\"" << kTrial
+                                 << "\"]}]\nfilters: [madgwick]\nsinks: [{type: metrics, metrics: [total_rmse]}]\n";
+  std::string out;
+  CHECK(run_cli("run -q " + dir + "/g.yaml -o /proc/nope", &out) == 2);
+  CHECK(out.find("error: /proc/nope: cannot create the output folder") != std::string::npos);
+  CHECK(out.find("madgwick") == std::string::npos);  // no table: nothing ran
+}
+
+TEST_CASE("plugin_paths are relative to the graph file and an unknown filter lists the folders searched",
+          "[provenance]") {
+  const std::string dir = test::temp_dir("prov-paths");
+  fs::create_directories(dir + "/graphs");
+  const Graph g = parse_graph_text(
+      "experiment: p\nplugin_paths: [./plugins, ../other, /abs/x]\ninputs: [{type: broad, "
+      "paths: [x.mat]}]\nfilters: [nosuch]\nsinks: [{type: metrics, metrics: [total_rmse]}]\n",
+      dir + "/graphs/g.yaml", dir + "/graphs");
+  REQUIRE(g.plugin_paths.size() == 3);
+  CHECK(g.plugin_paths[0] == dir + "/graphs/plugins");
+  CHECK(g.plugin_paths[1] == dir + "/other");
+  CHECK(g.plugin_paths[2] == "/abs/x");
+  PluginRegistry reg;
+  reg.scan({g.plugin_paths[0], test::test_plugin_dir()});
+  Graph copy = g;
+  try {
+    resolve_graph(copy, reg);
+    FAIL("resolve_graph accepted an unknown filter");
+  } catch (const GraphError &e) {
+    REQUIRE(e.problems().size() == 1);
+    CHECK(e.problems()[0].find("no plugin provides filter 'nosuch'") != std::string::npos);
+    CHECK(e.problems()[0].find("folders searched: " + dir + "/graphs/plugins (missing), " + test::test_plugin_dir()) !=
+          std::string::npos);
+  }
+}
