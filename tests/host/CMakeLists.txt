@@ -1,13 +1,14 @@
 # Unit tests of the C host API (libattitude_host), written and compiled as C99, strict warnings.
 add_executable(host_api_tests test_host_api.c)
 target_link_libraries(host_api_tests PRIVATE attitude_host Threads::Threads m)
+target_compile_definitions(host_api_tests PRIVATE ATTITUDE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(host_api_tests PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(host_api_tests PRIVATE -Wall -Wextra -Wpedantic -Werror)
 add_dependencies(host_api_tests test_plugins_all)
 
 set(_host_tests library_info open_file_and_list open_search_default open_search_folders open_file_errors
     null_handles create_errors params order_of_calls push_forms_agree init outputs_and_flags push_n_errors
-    plugin_errors threads)
+    plugin_errors threads recordings)
 foreach(t ${_host_tests})
   add_test(NAME "host: ${t}" COMMAND host_api_tests ${t} ${ATTITUDE_PLUGIN_BUILD_DIR} ${ATTITUDE_TEST_PLUGIN_DIR})
   # The default search must work with no environment at all.

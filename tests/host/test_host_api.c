@@ -678,6 +678,78 @@ static void test_threads(void) {
   atth_close(h);
 }
 
+/* API version 2: the BROAD trial of the repository read as a graph reads it, scored with the program's metrics.
+ * An estimate q_est = Rz(10 deg) (x) q_true has the earth-frame error Rz(10 deg): 10 deg of heading and none
+ * of inclination (2 acos sqrt(w^2 + z^2) of a rounding-level 1 - eps: up to ~2e-6 deg). */
+static void test_recordings(void) {
+  const char *trial = ATTITUDE_SOURCE_DIR "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+  atth_recording *rec = NULL;
+  uint64_t n, i, scored = 0, n_scored = 0;
+  uint32_t k, m = atth_metric_count(), total = m, heading = m, inclination = m;
+  double *truth, *est, values[64], q0[4];
+  uint8_t *mask;
+  const char *key, *value;
+  int has_license = 0;
+  CHECK_RC(atth_recording_read_broad(NULL, &rec), ATT_E_INVALID_ARG, "path is NULL");
+  CHECK_RC(atth_recording_read_broad("/nonexistent/trial.mat", &rec), ATTH_E_NOT_FOUND, "/nonexistent/trial.mat");
+  CHECK(rec == NULL);
+  CHECK_RC(atth_recording_read_broad(trial, &rec), ATT_OK, NULL);
+  if (!rec) return;
+  n = atth_recording_size(rec);
+  CHECK(n > 1000);
+  CHECK(strcmp(atth_recording_name(rec), "01_undisturbed_slow_rotation_A") == 0);
+  for (k = 0; k < atth_recording_info_count(rec); ++k) {
+    CHECK_RC(atth_recording_info_at(rec, k, &key, &value), ATT_OK, NULL);
+    if (strcmp(key, "license") == 0) has_license = strcmp(value, "CC-BY-4.0") == 0;
+  }
+  CHECK(has_license);
+  CHECK_RC(atth_recording_info_at(rec, 9999, &key, &value), ATTH_E_NOT_FOUND, "out of range");
+  CHECK_RC(atth_recording_output_rotation(rec, q0), ATT_OK, NULL);
+  CHECK(q0[0] == 1 && q0[1] == 0 && q0[2] == 0 && q0[3] == 0);
+  CHECK_RC(atth_recording_reference(rec, NULL, NULL), ATTH_E_NO_ESTIMATE, "no reference");
+  for (k = 0; k < m; ++k) {
+    if (strcmp(atth_metric_id(k), "total_rmse") == 0) total = k;
+    if (strcmp(atth_metric_id(k), "heading_rmse") == 0) heading = k;
+    if (strcmp(atth_metric_id(k), "inclination_rmse") == 0) inclination = k;
+    CHECK(strcmp(atth_metric_unit(k), "deg") == 0);
+  }
+  CHECK(atth_metric_id(m) == NULL && total < m && heading < m && inclination < m && m <= 64);
+  truth = malloc(4 * n * sizeof *truth);
+  est = malloc(4 * n * sizeof *est);
+  mask = malloc(n);
+  CHECK_RC(atth_recording_copy(rec, NULL, NULL, NULL, NULL, NULL, truth, mask), ATT_OK, NULL);
+  for (i = 0; i < n; ++i) {
+    const double c = cos(5.0 * M_PI / 180.0), s = sin(5.0 * M_PI / 180.0); /* Rz(10 deg) */
+    const double *g = truth + 4 * i;
+    double *q = est + 4 * i;
+    q[0] = c * g[0] - s * g[3];
+    q[1] = c * g[1] - s * g[2];
+    q[2] = c * g[2] + s * g[1];
+    q[3] = c * g[3] + s * g[0];
+    if (mask[i] && !isnan(g[0])) ++n_scored;
+  }
+  CHECK_RC(atth_recording_score(rec, truth, n, 0, values, 64, &scored), ATT_OK, NULL);
+  CHECK(scored == n_scored && values[total] < 2e-6);
+  CHECK_RC(atth_recording_score(rec, est, n, 0, values, 64, &scored), ATT_OK, NULL);
+  CHECK(fabs(values[total] - 10.0) < 1e-9 && fabs(values[heading] - 10.0) < 1e-9 && values[inclination] < 2e-6);
+  CHECK_RC(atth_recording_score(rec, est, n, 1, values, 64, &scored), ATT_OK, NULL);
+  CHECK(values[total] < 2e-6); /* the constant offset removed */
+  CHECK_RC(atth_recording_score(rec, est, n - 1, 0, values, 64, NULL), ATT_E_INVALID_ARG, "estimates for a recording");
+  CHECK_RC(atth_recording_score(rec, est, n, 0, values, m - 1, NULL), ATT_E_INVALID_ARG, "capacity");
+  free(truth);
+  free(est);
+  free(mask);
+  atth_recording_free(rec);
+  atth_recording_free(NULL);
+  CHECK(atth_recording_size(NULL) == 0 && contains(atth_last_error(), "recording is NULL"));
+  {
+    char *json = (char *)1;
+    CHECK_RC(atth_run_graph("/nonexistent/graph.yaml", NULL, 0, &json), ATT_E_INVALID_ARG, "/nonexistent/graph.yaml");
+    CHECK(json == NULL);
+    atth_free(NULL);
+  }
+}
+
 int main(int argc, char **argv) {
   static const struct {
     const char *name;
@@ -696,7 +768,8 @@ int main(int argc, char **argv) {
                {"outputs_and_flags", test_outputs_and_flags},
                {"push_n_errors", test_push_n_errors},
                {"plugin_errors", test_plugin_errors},
-               {"threads", test_threads}};
+               {"threads", test_threads},
+               {"recordings", test_recordings}};
   size_t i;
   if (argc == 2 && strcmp(argv[1], "--list") == 0) {
     for (i = 0; i < sizeof tests / sizeof tests[0]; ++i) printf("%s\n", tests[i].name);

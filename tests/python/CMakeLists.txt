@@ -21,3 +21,14 @@ set_tests_properties("python: attitude binding" PROPERTIES
   SKIP_RETURN_CODE 77
   ENVIRONMENT "${_python_asan}PYTHONPATH=${PROJECT_SOURCE_DIR}/python;ATTITUDE_HOST_LIBRARY=$<TARGET_FILE:attitude_host>;ATTITUDE_CLI=$<TARGET_FILE:attitude>;ATTITUDE_PLUGIN_DIR=${ATTITUDE_PLUGIN_BUILD_DIR};ATTITUDE_TEST_PLUGIN_DIR=${ATTITUDE_TEST_PLUGIN_DIR};ATTITUDE_PROJECT_VERSION=${PROJECT_VERSION};PYTHONDONTWRITEBYTECODE=1"
   ENVIRONMENT_MODIFICATION "ATTITUDE_PLUGIN_PATH=unset:")
+
+# `pip install ./python` offline into a fresh venv from this build, then the package used with no environment.
+add_test(NAME "python: pip install into a venv, offline, from this build"
+         COMMAND ${ATTITUDE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/pip_install.py ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/pip-install)
+set_tests_properties("python: pip install into a venv, offline, from this build" PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 600)
+if(ATTITUDE_SANITIZE)
+  # A sanitizer build's library needs the AddressSanitizer runtime preloaded; the Release build tests it.
+  set_tests_properties("python: pip install into a venv, offline, from this build" PROPERTIES DISABLED TRUE)
+endif()
