@@ -12,6 +12,8 @@
 #include <attitude/report/report.hpp>
 #include <attitude/runner/runner.hpp>
 #include <catch2/catch.hpp>
+
+#include <unistd.h>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -269,7 +271,11 @@ TEST_CASE("the report is one well-formed page with every table, and nothing load
              Contains("Cite: D. Laidig") && Contains("https://doi.org/10.3390/data6070072") && Contains("CC-BY-4.0"));
   // The header: experiment, escaped description, the filters with every parameter, the recordings.
   CHECK_THAT(html, Contains("<h1>rep</h1>") && Contains("Report test &lt;&amp;&gt; &quot;quotes&quot;"));
-  CHECK_THAT(html, Contains("beta=[0.02, 0.2]") && Contains(">a_walk<") && Contains(">b_turn<"));
+  CHECK_THAT(html, Contains("beta=[0.02, 0.2] (2 sets)") && Contains(">a_walk<") && Contains(">b_turn<"));
+  // ... as run: the plugin's version and file, every parameter of each set, defaults included.
+  const FilterEntry &mw = test::filter("madgwick");
+  CHECK_THAT(html, Contains("set 0: beta=0.02, zeta=") && Contains("set 1: beta=0.2, zeta=") &&
+                       Contains(std::string(">") + mw.desc->version + "<") && Contains("<b>attitude</b> "));
   // The CLI writes the same page (but for the date).
   std::string out;
   const std::string cli_file = test::temp_dir("report-cli-out") + "/r.html";
@@ -286,7 +292,7 @@ TEST_CASE("the report is one well-formed page with every table, and nothing load
 TEST_CASE("every plot of the report draws something", "[report]") {
   const std::string html = read_file(folder().out + "/report.html");
   const auto all = svgs(html);
-  std::size_t bars = 0, lines = 0;
+  std::size_t bars = 0, lines = 0, mean_sd = 0, cdf = 0, sweep = 0;
   for (const auto &s : all) {
     const std::string cls = attr(s.tag, "class");
     INFO(attr(s.tag, "id"));
@@ -296,6 +302,18 @@ TEST_CASE("every plot of the report draws something", "[report]") {
       for (const auto &r : tags(s.text, "<rect ", "class=\"bar\""))
         drawn = drawn || std::strtod(attr(r, "height").c_str(), nullptr) > 0;
       CHECK(drawn);
+    } else if (cls == "chart mean-sd") {
+      ++mean_sd;
+      CHECK(tags(s.text, "<rect ", "class=\"bar\"").size() == 4);  // the 4 filter configurations
+      CHECK(tags(s.text, "<line ", "class=\"sd\"").size() == 4);    // each over 2 recordings
+    } else if (cls == "chart cdf") {
+      ++cdf;
+      const auto steps = tags(s.text, "<path ", "class=\"cdf\"");
+      CHECK(steps.size() == 4);
+      for (const auto &p : steps) CHECK(attr(p, "data-n") == "2");
+    } else if (cls == "chart sweep") {
+      ++sweep;
+      CHECK(tags(s.text, "<circle ", "class=\"pt\"").size() == 2);  // madgwick's two betas
     } else {
       REQUIRE(cls.find("line-plot") != std::string::npos);
       ++lines;
@@ -309,6 +327,10 @@ TEST_CASE("every plot of the report draws something", "[report]") {
   CHECK(bars == 10);
   // Per recording: QAD, yaw, pitch, roll, BROAD heading and inclination (the table has "total"), |m|.
   CHECK(lines == 14);
+  // Distributions over the 2 recordings: the mean with its spread, the CDF, madgwick's score against beta.
+  CHECK(mean_sd == 1);
+  CHECK(cdf == 1);
+  CHECK(sweep == 1);
   for (const char *rec : {"a-walk", "b-turn"})
     for (const char *m : {"qad", "yaw", "pitch", "roll", "heading", "inclination", "mag"})
       CHECK(html.find(std::string("id=\"ts-") + rec + "-" + m + "\"") != std::string::npos);
@@ -541,4 +563,32 @@ TEST_CASE("the report sink: parsed with its default, and written by attitude mer
     const auto plot = svg_by_id(svgs(html), id);
     CHECK(tags(plot.text, "<path ", "class=\"series\"").size() == 4);
   }
+}
+
+TEST_CASE("more than 4 filters in a time plot become small multiples on one shared y range", "[report]") {
+  const std::string trial = test::source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+  const RunSummary s = test::run_graph_text(
+      "report-multiples", "experiment: mult\ninputs: [{type: broad, paths: [\"" + trial +
+                              "\"]}]\nfilters: [gyro, madgwick, mahony, {plugin: madgwick, name: mw2, params: {beta: 0.3}}, "
+                              "triad]\nsinks:\n  - {type: metrics, metrics: [qad_mean], out: t, print: false}\n"
+                              "  - {type: series, every: 50}\n  - {type: report}\n");
+  REQUIRE(s.ok());
+  const std::string html = read_file(
+      (fs::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-report-multiples") / "out" / "report.html")
+          .string());
+  const auto all = svgs(html);
+  std::vector<std::string> y_ticks;
+  for (int i = 0; i < 5; ++i) {
+    const auto &p = svg_by_id(all, "ts-01-undisturbed-slow-rotation-a-qad-" + std::to_string(i));
+    CHECK(attr(p.tag, "width") == "470");
+    CHECK(tags(p.text, "<path ", "class=\"series\"").size() == 1);  // one filter each
+    std::string ticks;  // the y tick labels' text
+    const std::string mark = "class=\"tk\" text-anchor=\"end\">";
+    for (std::size_t q = p.text.find(mark); q != std::string::npos; q = p.text.find(mark, q + 1))
+      ticks += p.text.substr(q + mark.size(), p.text.find('<', q) - q - mark.size()) + ";";
+    CHECK(ticks.size() > 4);
+    y_ticks.push_back(ticks);
+  }
+  for (const auto &t : y_ticks) CHECK(t == y_ticks[0]);  // the same y axis in every small plot
+  CHECK(html.find("id=\"ts-01-undisturbed-slow-rotation-a-qad\"") == std::string::npos);  // no overlay plot
 }

@@ -154,7 +154,7 @@ std::string cdf_chart(const Samples &s, const std::string &what, Palette &palett
 
 // Box plots per value of a recording property: median, quartiles, whiskers at min and max; one box per
 // filter in each group.
-std::string box_chart(const Samples &s, const RunSummary &r, const std::string &key,
+std::string box_chart(const Samples &s, const std::vector<std::string> &rec_group, const std::string &key,
                       const std::vector<std::string> &groups, const std::string &what, Palette &palette,
                       const std::string &id) {
   double hi = 0;
@@ -173,10 +173,8 @@ std::string box_chart(const Samples &s, const RunSummary &r, const std::string &
                    "class=\"tk\" text-anchor=\"middle\"");
     for (std::size_t k = 0; k < s.labels.size(); ++k) {
       std::vector<double> v;
-      for (const auto &[rec, x] : s.by_label.at(s.labels[k])) {
-        const auto it = r.recordings[rec].info.find(key);
-        if (it != r.recordings[rec].info.end() && it->second == groups[g]) v.push_back(x);
-      }
+      for (const auto &[rec, x] : s.by_label.at(s.labels[k]))
+        if (rec_group[rec] == groups[g]) v.push_back(x);
       if (v.empty()) continue;
       const double q1 = quantile(v, 0.25), med = quantile(v, 0.5), q3 = quantile(v, 0.75);
       const double mn = *std::min_element(v.begin(), v.end()), mx = *std::max_element(v.begin(), v.end());
@@ -241,6 +239,19 @@ std::string sweep_chart(const RunSummary &r, std::size_t fi, const std::string &
   return svg.str();
 }
 
+// A recording's property for the box plots: its info value, and for a BROAD trial without a "group" the
+// benchmark's group from its name (NN_undisturbed_... / NN_disturbed_...).
+std::string property(const RecordingSummary &rec, const std::string &key) {
+  if (const auto it = rec.info.find(key); it != rec.info.end()) return it->second;
+  const auto ds = rec.info.find("dataset");
+  if (key != "group" || ds == rec.info.end() || ds->second != "BROAD") return {};
+  const std::size_t a = rec.name.find('_');
+  if (a == std::string::npos) return {};
+  const std::size_t b = rec.name.find('_', a + 1);
+  const std::string g = rec.name.substr(a + 1, b == std::string::npos ? std::string::npos : b - a - 1);
+  return g == "undisturbed" || g == "disturbed" ? g : std::string();
+}
+
 }  // namespace
 
 void distributions_section(std::string &o, const ReportData &d, Palette &palette) {
@@ -267,18 +278,20 @@ void distributions_section(std::string &o, const ReportData &d, Palette &palette
     o += "<figure><figcaption>Cumulative distribution <span class=\"muted\">— the fraction of recordings with an error "
          "at most x</span></figcaption>" +
          cdf_chart(s, what, palette, "dist-cdf") + "</figure>";
-    for (const char *key : {"group", "motion", "device", "platform", "mag_perturbation", "user", "input"}) {
-      std::vector<std::string> groups;
+    for (const char *key : {"group", "motion", "device", "platform", "mag_perturbation", "user"}) {
+      std::vector<std::string> rec_group, groups;
       for (const auto &rec : r.recordings) {
-        const auto it = rec.info.find(key);
-        const std::string v = std::string(key) == "input" ? rec.input : it == rec.info.end() ? "" : it->second;
+        rec_group.push_back(property(rec, key));
+        const std::string &v = rec_group.back();
         if (!v.empty() && std::find(groups.begin(), groups.end(), v) == groups.end()) groups.push_back(v);
       }
       if (groups.size() < 2 || groups.size() > 24) continue;
-      if (std::string(key) == "input") continue;  // inputs are not a recording property
-      o += "<figure><figcaption>By " + esc(key == std::string("mag_perturbation") ? "magnetic perturbation" : key) +
+      const std::string name = key == std::string("mag_perturbation") ? "magnetic perturbation"
+                               : key == std::string("group")          ? "BROAD group"
+                                                                      : key;
+      o += "<figure><figcaption>By " + esc(name) +
            " <span class=\"muted\">— box: quartiles, line: median, whiskers: min and max</span></figcaption>" +
-           box_chart(s, r, key, groups, what, palette, std::string("dist-box-") + key) + "</figure>";
+           box_chart(s, rec_group, name, groups, what, palette, std::string("dist-box-") + key) + "</figure>";
     }
   }
   for (std::size_t fi : swept) {

@@ -420,7 +420,7 @@ void table_section(std::string &o, const TableFile &t, Palette &palette,
 
 // More lines than this in one time plot become small multiples: one plot per filter, two per row, on one
 // shared y range.
-constexpr std::size_t kOverlayMax = 3;
+constexpr std::size_t kOverlayMax = 4;
 
 std::string small_multiples(const LinePlot &all) {
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;

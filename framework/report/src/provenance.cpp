@@ -15,8 +15,8 @@ std::string kv_text(const std::vector<std::pair<std::string, std::string>> &kv) 
   return s;
 }
 
-// The parameters of `f` as text: "k=v, ..." for one set; for several, the shared values then
-// "sets: [a=1, b=2] [a=1, b=3] ..." with only the keys that differ.
+// The parameters of `f` as text: "k=v, ..." for one set; for several, the values they share, then each key
+// that differs with its values ("beta=[0.02, 0.2] (2 sets)"); every set in full is listed below it.
 std::string params_text(const FilterProvenance &f) {
   if (f.param_sets.empty()) return {};
   if (f.param_sets.size() == 1) return kv_text(f.param_sets[0]);
@@ -30,12 +30,18 @@ std::string params_text(const FilterProvenance &f) {
     else
       varying.push_back(f.param_sets[0][k].first);
   }
+  // Each swept key with its values in the order of the sets, as a graph writes a sweep: beta=[0.02, 0.2].
   std::string s = kv_text(shared);
-  s += (s.empty() ? "" : "; ") + std::to_string(f.param_sets.size()) + " sets of " + [&] {
-    std::string v;
-    for (const auto &k : varying) v += (v.empty() ? "" : ", ") + k;
-    return v;
-  }();
+  for (const auto &key : varying) {
+    std::vector<std::string> values;
+    for (const auto &set : f.param_sets)
+      for (const auto &[k, v] : set)
+        if (k == key && std::find(values.begin(), values.end(), v) == values.end()) values.push_back(v);
+    std::string list;
+    for (const auto &v : values) list += (list.empty() ? "" : ", ") + v;
+    s += (s.empty() ? "" : ", ") + key + "=[" + list + "]";
+  }
+  s += " (" + std::to_string(f.param_sets.size()) + " sets)";
   return s;
 }
 
