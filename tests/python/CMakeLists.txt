@@ -32,3 +32,10 @@ if(ATTITUDE_SANITIZE)
   # A sanitizer build's library needs the AddressSanitizer runtime preloaded; the Release build tests it.
   set_tests_properties("python: pip install into a venv, offline, from this build" PROPERTIES DISABLED TRUE)
 endif()
+
+# The example script runs through (against this build, as the binding's tests).
+add_test(NAME "python: examples/score_broad.py runs" COMMAND ${ATTITUDE_PYTHON3} ${PROJECT_SOURCE_DIR}/python/examples/score_broad.py)
+set_tests_properties("python: examples/score_broad.py runs" PROPERTIES
+  ENVIRONMENT "${_python_asan}PYTHONPATH=${PROJECT_SOURCE_DIR}/python;ATTITUDE_HOST_LIBRARY=$<TARGET_FILE:attitude_host>;PYTHONDONTWRITEBYTECODE=1"
+  ENVIRONMENT_MODIFICATION "ATTITUDE_PLUGIN_PATH=unset:"
+  PASS_REGULAR_EXPRESSION "run ok: True")
