@@ -31,11 +31,13 @@ packages=(g++ cmake ninja-build pkg-config ccache libeigen3-dev libyaml-cpp-dev 
 if [ "$mode" != run ]; then
   # clang: the sanitizer test build, the ABI header's strictest compile test and the fuzz targets
   # (libclang-rt-14-dev: the sanitizer runtimes and libFuzzer).
-  # python3-numpy: the Python binding's tests. make: the C consumer example's Makefile.
+  # python3-numpy: the Python binding's tests; python3-venv, python3-pip, python3-setuptools, python3-wheel: its
+  # offline `pip install ./python` test. make: the C consumer example's Makefile.
   # slurm-wlm and munge: the sweep-on-Slurm test starts a one-node cluster (tests/slurm/; ~4 MB download).
   # chromium: the HTML report's browser test renders it headless (zlib decodes the screenshot).
   # abigail-tools, abi-compliance-checker, abi-dumper: the ABI gate (abi/check_abi.sh; baseline by abigail 2.2-2).
-  packages+=(clang libclang-rt-14-dev python3-numpy make slurm-wlm munge chromium
+  packages+=(clang libclang-rt-14-dev python3-numpy python3-venv python3-pip python3-setuptools python3-wheel make
+             slurm-wlm munge chromium
              abigail-tools abi-compliance-checker abi-dumper)
 fi
 missing=()
