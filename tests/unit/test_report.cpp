@@ -1,6 +1,7 @@
 // The HTML report (attitude/report/report.hpp) of a results folder made here: a small graph run on synthetic
 // recordings written in BROAD's CSV format, with table, recording-stats, series and report sinks.
 #include <sys/wait.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -12,8 +13,6 @@
 #include <attitude/report/report.hpp>
 #include <attitude/runner/runner.hpp>
 #include <catch2/catch.hpp>
-
-#include <unistd.h>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -305,7 +304,7 @@ TEST_CASE("every plot of the report draws something", "[report]") {
     } else if (cls == "chart mean-sd") {
       ++mean_sd;
       CHECK(tags(s.text, "<rect ", "class=\"bar\"").size() == 4);  // the 4 filter configurations
-      CHECK(tags(s.text, "<line ", "class=\"sd\"").size() == 4);    // each over 2 recordings
+      CHECK(tags(s.text, "<line ", "class=\"sd\"").size() == 4);   // each over 2 recordings
     } else if (cls == "chart cdf") {
       ++cdf;
       const auto steps = tags(s.text, "<path ", "class=\"cdf\"");
@@ -568,21 +567,23 @@ TEST_CASE("the report sink: parsed with its default, and written by attitude mer
 TEST_CASE("more than 4 filters in a time plot become small multiples on one shared y range", "[report]") {
   const std::string trial = test::source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
   const RunSummary s = test::run_graph_text(
-      "report-multiples", "experiment: mult\ninputs: [{type: broad, paths: [\"" + trial +
-                              "\"]}]\nfilters: [gyro, madgwick, mahony, {plugin: madgwick, name: mw2, params: {beta: 0.3}}, "
-                              "triad]\nsinks:\n  - {type: metrics, metrics: [qad_mean], out: t, print: false}\n"
-                              "  - {type: series, every: 50}\n  - {type: report}\n");
+      "report-multiples",
+      "experiment: mult\ninputs: [{type: broad, paths: [\"" + trial +
+          "\"]}]\nfilters: [gyro, madgwick, mahony, {plugin: madgwick, name: mw2, params: {beta: 0.3}}, "
+          "triad]\nsinks:\n  - {type: metrics, metrics: [qad_mean], out: t, print: false}\n"
+          "  - {type: series, every: 50}\n  - {type: report}\n");
   REQUIRE(s.ok());
-  const std::string html = read_file(
-      (fs::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-report-multiples") / "out" / "report.html")
-          .string());
+  const std::string html =
+      read_file((fs::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-report-multiples") /
+                 "out" / "report.html")
+                    .string());
   const auto all = svgs(html);
   std::vector<std::string> y_ticks;
   for (int i = 0; i < 5; ++i) {
     const auto &p = svg_by_id(all, "ts-01-undisturbed-slow-rotation-a-qad-" + std::to_string(i));
     CHECK(attr(p.tag, "width") == "470");
     CHECK(tags(p.text, "<path ", "class=\"series\"").size() == 1);  // one filter each
-    std::string ticks;  // the y tick labels' text
+    std::string ticks;                                              // the y tick labels' text
     const std::string mark = "class=\"tk\" text-anchor=\"end\">";
     for (std::size_t q = p.text.find(mark); q != std::string::npos; q = p.text.find(mark, q + 1))
       ticks += p.text.substr(q + mark.size(), p.text.find('<', q) - q - mark.size()) + ";";

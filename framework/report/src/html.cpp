@@ -350,8 +350,9 @@ void table_section(std::string &o, const TableFile &t, Palette &palette,
   const TableModel m = model_of(t);
   // A table wider than the page's column takes the window's width (and scrolls beyond it).
   const bool wide = t.columns.size() > kWideColumns;
-  o += std::string("<section class=\"card") + (wide ? " wide" : "") + "\" id=\"t-" + anchor(t.name) + "\"><h2>" + esc(t.title.empty() ? t.name : t.title) +
-       "</h2><div class=\"sub\">" + esc(t.name) + ".json · " + std::to_string(t.rows.size()) + " row(s)</div>";
+  o += std::string("<section class=\"card") + (wide ? " wide" : "") + "\" id=\"t-" + anchor(t.name) + "\"><h2>" +
+       esc(t.title.empty() ? t.name : t.title) + "</h2><div class=\"sub\">" + esc(t.name) + ".json · " +
+       std::to_string(t.rows.size()) + " row(s)</div>";
   // The headline: the best filter of each metric column, over the means when there are several recordings.
   if (m.scores &&
       (m.layout == TableModel::kSingle || (m.layout == TableModel::kGrouped && m.groups.back() == "mean"))) {
