@@ -225,7 +225,14 @@ std::string sweep_chart(const RunSummary &r, std::size_t fi, const std::string &
   Svg svg(kW, kT + kPlotH + 48, "chart sweep", id, what + " against " + key + " (" + fp.name + ")");
   draw_y(svg, f, what + " (mean)");
   draw_x(svg, f, key);
-  const std::string c = palette.color(fp.name);
+  // The color of the filter's first parameter set, as in the other charts.
+  std::string first_label = fp.name;
+  for (const auto &j : r.jobs)
+    if (j.filter_index == fi) {
+      first_label = j.filter_label;
+      break;
+    }
+  const std::string c = palette.color(first_label);
   std::string d;
   for (const auto &p : pts) d += (d.empty() ? "M" : "L") + fixed(f.px(p.first), 2) + " " + fixed(f.py(p.second), 2);
   svg.path(d, "fill=\"none\" stroke=\"" + c + "\" stroke-width=\"1.6\"");
