@@ -593,3 +593,40 @@ TEST_CASE("more than 4 filters in a time plot become small multiples on one shar
   for (const auto &t : y_ticks) CHECK(t == y_ticks[0]);  // the same y axis in every small plot
   CHECK(html.find("id=\"ts-01-undisturbed-slow-rotation-a-qad\"") == std::string::npos);  // no overlay plot
 }
+
+TEST_CASE("box plots per BROAD group: one box per filter in each of undisturbed and disturbed", "[report]") {
+  // The bundled trial under two BROAD names, one per group: each box holds that group's one job per filter,
+  // so its quartiles and median are that job's score (a flat box at the value).
+  const std::string dir = test::temp_dir("report-boxes-data");
+  const std::string trial = test::source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+  fs::copy_file(trial, dir + "/01_undisturbed_a.mat");
+  fs::copy_file(trial, dir + "/24_disturbed_b.mat");
+  const RunSummary s =
+      test::run_graph_text("report-boxes", "experiment: boxes\ninputs: [{type: broad, paths: [\"" + dir +
+                                               "/*.mat\"]}]\nfilters: [gyro, madgwick]\nsinks:\n"
+                                               "  - {type: metrics, metrics: [total_rmse], out: t, print: false}\n"
+                                               "  - {type: report}\n");
+  REQUIRE(s.ok());
+  const std::string html =
+      read_file((fs::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-report-boxes") / "out" /
+                 "report.html")
+                    .string());
+  const auto box = svg_by_id(svgs(html), "dist-box-group");
+  const auto boxes = tags(box.text, "<rect ", "class=\"boxq\"");
+  REQUIRE(boxes.size() == 4);  // 2 groups x 2 filters
+  CHECK_THAT(box.text, Contains("BROAD group undisturbed: median") && Contains("BROAD group disturbed: median"));
+  // The same data in both groups: each filter's two boxes have the same tooltip values.
+  std::map<std::string, std::vector<std::string>> by_filter;
+  for (std::size_t p = box.text.find("class=\"boxq\""); p != std::string::npos;
+       p = box.text.find("class=\"boxq\"", p + 1)) {
+    const std::size_t b = box.text.find("<title>", p), e = box.text.find("</title>", b);
+    const std::string tip = box.text.substr(b + 7, e - b - 7);
+    by_filter[tip.substr(0, tip.find(" · "))].push_back(tip.substr(tip.find(": median")));
+  }
+  REQUIRE(by_filter.size() == 2);
+  for (const auto &[f, v] : by_filter) {
+    REQUIRE(v.size() == 2);
+    CHECK(v[0] == v[1]);
+    CHECK_THAT(v[0], Contains(", n 1"));
+  }
+}
