@@ -1,6 +1,7 @@
 // The HTML report (attitude/report/report.hpp) of a results folder made here: a small graph run on synthetic
 // recordings written in BROAD's CSV format, with table, recording-stats, series and report sinks.
 #include <sys/wait.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -269,7 +270,11 @@ TEST_CASE("the report is one well-formed page with every table, and nothing load
              Contains("Cite: D. Laidig") && Contains("https://doi.org/10.3390/data6070072") && Contains("CC-BY-4.0"));
   // The header: experiment, escaped description, the filters with every parameter, the recordings.
   CHECK_THAT(html, Contains("<h1>rep</h1>") && Contains("Report test &lt;&amp;&gt; &quot;quotes&quot;"));
-  CHECK_THAT(html, Contains("beta=[0.02, 0.2]") && Contains(">a_walk<") && Contains(">b_turn<"));
+  CHECK_THAT(html, Contains("beta=[0.02, 0.2] (2 sets)") && Contains(">a_walk<") && Contains(">b_turn<"));
+  // ... as run: the plugin's version and file, every parameter of each set, defaults included.
+  const FilterEntry &mw = test::filter("madgwick");
+  CHECK_THAT(html, Contains("set 0: beta=0.02, zeta=") && Contains("set 1: beta=0.2, zeta=") &&
+                       Contains(std::string(">") + mw.desc->version + "<") && Contains("<b>attitude</b> "));
   // The CLI writes the same page (but for the date).
   std::string out;
   const std::string cli_file = test::temp_dir("report-cli-out") + "/r.html";
@@ -286,7 +291,7 @@ TEST_CASE("the report is one well-formed page with every table, and nothing load
 TEST_CASE("every plot of the report draws something", "[report]") {
   const std::string html = read_file(folder().out + "/report.html");
   const auto all = svgs(html);
-  std::size_t bars = 0, lines = 0;
+  std::size_t bars = 0, lines = 0, mean_sd = 0, cdf = 0, sweep = 0;
   for (const auto &s : all) {
     const std::string cls = attr(s.tag, "class");
     INFO(attr(s.tag, "id"));
@@ -296,6 +301,18 @@ TEST_CASE("every plot of the report draws something", "[report]") {
       for (const auto &r : tags(s.text, "<rect ", "class=\"bar\""))
         drawn = drawn || std::strtod(attr(r, "height").c_str(), nullptr) > 0;
       CHECK(drawn);
+    } else if (cls == "chart mean-sd") {
+      ++mean_sd;
+      CHECK(tags(s.text, "<rect ", "class=\"bar\"").size() == 4);  // the 4 filter configurations
+      CHECK(tags(s.text, "<line ", "class=\"sd\"").size() == 4);   // each over 2 recordings
+    } else if (cls == "chart cdf") {
+      ++cdf;
+      const auto steps = tags(s.text, "<path ", "class=\"cdf\"");
+      CHECK(steps.size() == 4);
+      for (const auto &p : steps) CHECK(attr(p, "data-n") == "2");
+    } else if (cls == "chart sweep") {
+      ++sweep;
+      CHECK(tags(s.text, "<circle ", "class=\"pt\"").size() == 2);  // madgwick's two betas
     } else {
       REQUIRE(cls.find("line-plot") != std::string::npos);
       ++lines;
@@ -309,6 +326,10 @@ TEST_CASE("every plot of the report draws something", "[report]") {
   CHECK(bars == 10);
   // Per recording: QAD, yaw, pitch, roll, BROAD heading and inclination (the table has "total"), |m|.
   CHECK(lines == 14);
+  // Distributions over the 2 recordings: the mean with its spread, the CDF, madgwick's score against beta.
+  CHECK(mean_sd == 1);
+  CHECK(cdf == 1);
+  CHECK(sweep == 1);
   for (const char *rec : {"a-walk", "b-turn"})
     for (const char *m : {"qad", "yaw", "pitch", "roll", "heading", "inclination", "mag"})
       CHECK(html.find(std::string("id=\"ts-") + rec + "-" + m + "\"") != std::string::npos);
@@ -579,4 +600,70 @@ TEST_CASE("the report draws each filter's in-sample against its out-of-fold scor
   }
   // The madgwick sweep's out-of-fold score is at least its in-sample one (chosen without the fold).
   CHECK(std::strtod(t.rows[1][2].c_str(), nullptr) >= std::strtod(t.rows[1][3].c_str(), nullptr));
+
+TEST_CASE("more than 4 filters in a time plot become small multiples on one shared y range", "[report]") {
+  const std::string trial = test::source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+  const RunSummary s = test::run_graph_text(
+      "report-multiples",
+      "experiment: mult\ninputs: [{type: broad, paths: [\"" + trial +
+          "\"]}]\nfilters: [gyro, madgwick, mahony, {plugin: madgwick, name: mw2, params: {beta: 0.3}}, "
+          "triad]\nsinks:\n  - {type: metrics, metrics: [qad_mean], out: t, print: false}\n"
+          "  - {type: series, every: 50}\n  - {type: report}\n");
+  REQUIRE(s.ok());
+  const std::string html =
+      read_file((fs::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-report-multiples") /
+                 "out" / "report.html")
+                    .string());
+  const auto all = svgs(html);
+  std::vector<std::string> y_ticks;
+  for (int i = 0; i < 5; ++i) {
+    const auto &p = svg_by_id(all, "ts-01-undisturbed-slow-rotation-a-qad-" + std::to_string(i));
+    CHECK(attr(p.tag, "width") == "470");
+    CHECK(tags(p.text, "<path ", "class=\"series\"").size() == 1);  // one filter each
+    std::string ticks;                                              // the y tick labels' text
+    const std::string mark = "class=\"tk\" text-anchor=\"end\">";
+    for (std::size_t q = p.text.find(mark); q != std::string::npos; q = p.text.find(mark, q + 1))
+      ticks += p.text.substr(q + mark.size(), p.text.find('<', q) - q - mark.size()) + ";";
+    CHECK(ticks.size() > 4);
+    y_ticks.push_back(ticks);
+  }
+  for (const auto &t : y_ticks) CHECK(t == y_ticks[0]);  // the same y axis in every small plot
+  CHECK(html.find("id=\"ts-01-undisturbed-slow-rotation-a-qad\"") == std::string::npos);  // no overlay plot
+}
+
+TEST_CASE("box plots per BROAD group: one box per filter in each of undisturbed and disturbed", "[report]") {
+  // The bundled trial under two BROAD names, one per group: each box holds that group's one job per filter,
+  // so its quartiles and median are that job's score (a flat box at the value).
+  const std::string dir = test::temp_dir("report-boxes-data");
+  const std::string trial = test::source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+  fs::copy_file(trial, dir + "/01_undisturbed_a.mat");
+  fs::copy_file(trial, dir + "/24_disturbed_b.mat");
+  const RunSummary s =
+      test::run_graph_text("report-boxes", "experiment: boxes\ninputs: [{type: broad, paths: [\"" + dir +
+                                               "/*.mat\"]}]\nfilters: [gyro, madgwick]\nsinks:\n"
+                                               "  - {type: metrics, metrics: [total_rmse], out: t, print: false}\n"
+                                               "  - {type: report}\n");
+  REQUIRE(s.ok());
+  const std::string html =
+      read_file((fs::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-report-boxes") / "out" /
+                 "report.html")
+                    .string());
+  const auto box = svg_by_id(svgs(html), "dist-box-group");
+  const auto boxes = tags(box.text, "<rect ", "class=\"boxq\"");
+  REQUIRE(boxes.size() == 4);  // 2 groups x 2 filters
+  CHECK_THAT(box.text, Contains("BROAD group undisturbed: median") && Contains("BROAD group disturbed: median"));
+  // The same data in both groups: each filter's two boxes have the same tooltip values.
+  std::map<std::string, std::vector<std::string>> by_filter;
+  for (std::size_t p = box.text.find("class=\"boxq\""); p != std::string::npos;
+       p = box.text.find("class=\"boxq\"", p + 1)) {
+    const std::size_t b = box.text.find("<title>", p), e = box.text.find("</title>", b);
+    const std::string tip = box.text.substr(b + 7, e - b - 7);
+    by_filter[tip.substr(0, tip.find(" · "))].push_back(tip.substr(tip.find(": median")));
+  }
+  REQUIRE(by_filter.size() == 2);
+  for (const auto &[f, v] : by_filter) {
+    REQUIRE(v.size() == 2);
+    CHECK(v[0] == v[1]);
+    CHECK_THAT(v[0], Contains(", n 1"));
+  }
 }
