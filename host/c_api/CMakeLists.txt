@@ -16,7 +16,9 @@ set_target_properties(attitude_host PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}
-  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/attitude_host.map)
+  LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/attitude_host.map
+  # No RUNPATH in the build tree either, as installed (see host/cli/CMakeLists.txt).
+  BUILD_WITH_INSTALL_RPATH ON)
 target_link_options(attitude_host PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/attitude_host.map"
   "LINKER:-z,defs" "LINKER:--exclude-libs,ALL" "LINKER:--as-needed")
 install(TARGETS attitude_host EXPORT attitudeTargets

@@ -25,3 +25,12 @@ if(ATTITUDE_CLANG)
            COMMAND ${ATTITUDE_CLANG} -std=c99 -Weverything -Wpadded -Wno-unused-macros -Werror -fsyntax-only
                    -I${CMAKE_SOURCE_DIR}/abi/include -x c ${CMAKE_SOURCE_DIR}/host/c_api/include/attitude/host.h)
 endif()
+
+# No built executable or shared object has an empty or relative RPATH/RUNPATH entry (the loader would search the
+# current folder): `readelf -d` on every one of them.
+find_program(ATTITUDE_READELF NAMES ${CMAKE_READELF} readelf)
+if(ATTITUDE_READELF)
+  add_test(NAME "host: no RUNPATH entry resolves against the current folder"
+           COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_BINARY_DIR} -DREADELF=${ATTITUDE_READELF}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_runpath.cmake)
+endif()
