@@ -6,6 +6,7 @@ include(Catch)
 set(ATTITUDE_TEST_DATASETS "${CMAKE_SOURCE_DIR}/../shared/datasets" CACHE PATH
     "Default folder of the shared datasets (overridden at run time by ATTITUDE_DATASETS)")
 set(ATTITUDE_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/test-plugins)
+set(ATTITUDE_TEST_SCAN_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/scan-plugins)
 
 # Test code is compiled at -O1 (it only drives the plugins and the framework, which keep the build type's
 # optimisation); Catch2's implementation is compiled once, in catch_impl.cpp.
@@ -20,6 +21,7 @@ target_link_libraries(attitude_test_support PUBLIC attitude_framework Catch2::Ca
 target_compile_definitions(attitude_test_support PUBLIC
   ATTITUDE_TEST_BUILD_PLUGIN_DIR="${ATTITUDE_PLUGIN_BUILD_DIR}"
   ATTITUDE_TEST_PLUGIN_DIR="${ATTITUDE_TEST_PLUGIN_DIR}"
+  ATTITUDE_TEST_SCAN_PLUGIN_DIR="${ATTITUDE_TEST_SCAN_PLUGIN_DIR}"
   ATTITUDE_TEST_DEFAULT_DATASETS="${ATTITUDE_TEST_DATASETS}"
   ATTITUDE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   ATTITUDE_BINARY_DIR="${CMAKE_BINARY_DIR}"

@@ -5,7 +5,11 @@ add_library(attitude_hosting STATIC
   src/filter_instance.cpp
   src/gate.cpp
   src/isolate.cpp
+  src/plugin_call.cpp
+  src/plugin_description.cpp
   src/plugin_registry.cpp
+  src/plugin_scan.cpp
+  src/sample_guard.cpp
 )
 target_include_directories(attitude_hosting PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

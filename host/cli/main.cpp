@@ -83,7 +83,10 @@ int cmd_plugins(const std::vector<std::string> &paths) {
     t.rows.push_back({f.desc->id, f.desc->name, f.desc->version, capability_names(f.desc->capabilities), f.library->path});
   std::printf("%s", t.to_text().c_str());
   std::printf("%zu filter(s) in %zu plugin file(s)\n", reg.filters().size(), reg.libraries().size());
-  print_problems(reg);
+  // The files that were rejected (broken ones included: scanned apart, they cost only their scan), each with
+  // the reason: part of the listing.
+  if (!reg.problems().empty()) std::printf("%zu plugin file problem(s):\n", reg.problems().size());
+  for (const auto &p : reg.problems()) std::printf("  %s\n", p.message.c_str());
   return kOk;
 }
 

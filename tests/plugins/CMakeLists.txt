@@ -42,3 +42,18 @@ add_dependencies(test_plugins_all test_hostile)
 if(ATTITUDE_SANITIZE)
   target_compile_options(test_hostile PRIVATE -fno-sanitize=all)  # its crash is a real SIGSEGV
 endif()
+
+# Plugin files that are hostile to whoever scans them (tests/unit/test_plugin_scan.cpp), in a folder of their
+# own, scan-plugins/: a param_count beyond its array, garbage tables, a hang, exit() and a thread that aborts
+# later in attitude_negotiate, an abort in a constructor; and a working filter that records each process that
+# loads it.
+foreach(name lying_count garbage_tables scan_hangs scan_exits ctor_aborts thread_aborts records_load)
+  add_library(test_scan_${name} MODULE scan/${name}.c)
+  target_link_libraries(test_scan_${name} PRIVATE attitude_abi m Threads::Threads)
+  set_target_properties(test_scan_${name} PROPERTIES PREFIX "" OUTPUT_NAME ${name} C_STANDARD 99
+    C_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY ${ATTITUDE_TEST_SCAN_PLUGIN_DIR})
+  if(ATTITUDE_SANITIZE)
+    target_compile_options(test_scan_${name} PRIVATE -fno-sanitize=all)  # their faults are real signals
+  endif()
+  add_dependencies(test_plugins_all test_scan_${name})
+endforeach()

@@ -13,11 +13,14 @@
 #ifndef TP_FILTER_COUNT
 #define TP_FILTER_COUNT 1
 #endif
+#ifndef TP_PARAM_COUNT
+#define TP_PARAM_COUNT 1
+#endif
 
 static const double tp_default[1] = {TP_DEFAULT};
 static const att_param_desc tp_params[1] = {
     {1, ATT_PARAM_F64, 0, 1, "gain", "", "a gain", 0.0, 1.0, tp_default, NULL}};
-static const att_filter_desc tp_desc = {sizeof(att_filter_desc), 1, TP_FILTER_ID, "Test filter", "0.0.1", "tests",
+static const att_filter_desc tp_desc = {sizeof(att_filter_desc), TP_PARAM_COUNT, TP_FILTER_ID, "Test filter", "0.0.1", "tests",
                                         "a filter for loader tests", ATT_CAP_USES_GYRO, tp_params};
 static const att_filter_desc *ATT_CALL tp_get_filter(uint32_t i) { return i < TP_FILTER_COUNT ? &tp_desc : NULL; }
 static att_result ATT_CALL tp_create(const char *id, const att_create_info *info, att_filter **out, char *err,

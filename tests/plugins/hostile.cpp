@@ -4,20 +4,25 @@
 //   test.hostile-error     returns ATT_E_NUMERIC            test.hostile-throw    throws a C++ exception
 //   test.hostile-overflow  writes 64 bytes past its output  test.hostile-slow     sleeps 2 s per update
 //   test.hostile-crash     dereferences a null pointer
+//   test.hostile-exit      calls exit(0)                    test.hostile-fork     starts `sleep 40` in the
+//                                                           background (once), then behaves
+//   test.hostile-write     writes into its (const) sample: the next filter must not see it
 #include <attitude/plugin.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
 
 namespace {
 
-enum Kind { kNan, kNonUnit, kError, kThrow, kOverflow, kSlow, kCrash, kCount };
-const char *const kIds[kCount] = {"test.hostile-nan", "test.hostile-nonunit", "test.hostile-error", "test.hostile-throw",
-                                  "test.hostile-overflow", "test.hostile-slow", "test.hostile-crash"};
+enum Kind { kNan, kNonUnit, kError, kThrow, kOverflow, kSlow, kCrash, kExit, kFork, kWrite, kCount };
+const char *const kIds[kCount] = {
+    "test.hostile-nan",  "test.hostile-nonunit", "test.hostile-error", "test.hostile-throw", "test.hostile-overflow",
+    "test.hostile-slow", "test.hostile-crash",   "test.hostile-exit",  "test.hostile-fork",  "test.hostile-write"};
 
 att_filter_desc make_desc(int k) {
   att_filter_desc d{};
@@ -32,8 +37,8 @@ att_filter_desc make_desc(int k) {
   d.params = nullptr;
   return d;
 }
-const att_filter_desc kDescs[kCount] = {make_desc(0), make_desc(1), make_desc(2), make_desc(3),
-                                        make_desc(4), make_desc(5), make_desc(6)};
+const att_filter_desc kDescs[kCount] = {make_desc(0), make_desc(1), make_desc(2), make_desc(3), make_desc(4),
+                                        make_desc(5), make_desc(6), make_desc(7), make_desc(8), make_desc(9)};
 
 struct Inst {
   att_filter vt;
@@ -69,6 +74,13 @@ att_result ATT_CALL update(att_filter *f, const att_sample *s, att_output *out) 
       *p = 1;
       break;
     }
+    case kExit: std::exit(0);
+    case kFork:
+      // A background process that outlives this call and holds every descriptor the process had but the
+      // standard ones.
+      if (i->count == 101 && std::system("sleep 40 </dev/null >/dev/null 2>&1 &") != 0) return ATT_E_INTERNAL;
+      break;
+    case kWrite: const_cast<att_sample *>(s)->gyro.x += 1.0; break;
     default: break;
   }
   return ATT_OK;

@@ -8,7 +8,8 @@
  * construction-time parameter "order", so the parameter checks have both kinds.
  *
  * Before including: #define MB_ID "test.<name>", MB_CAPS (extra capability bits) and MB_HOOK(s, smp);
- * optionally MB_OUTPUT(q), applied to the attitude written to the output. */
+ * optionally MB_OUTPUT(q), applied to the attitude written to the output, and MB_NEGOTIATE_HOOK(), called at the
+ * start of attitude_negotiate. */
 #include <attitude/plugin.h>
 #include <math.h>
 #include <stdio.h>
@@ -17,6 +18,9 @@
 
 #ifndef MB_OUTPUT
 #define MB_OUTPUT(q) (q)
+#endif
+#ifndef MB_NEGOTIATE_HOOK
+#define MB_NEGOTIATE_HOOK()
 #endif
 
 typedef struct mb_state {
@@ -232,6 +236,7 @@ static const att_library mb_library = {sizeof(att_library),  1,        mb_get_fi
                                        mb_library_extension, mb_deinit};
 
 ATT_EXPORT att_result ATT_CALL attitude_negotiate(const att_negotiate_in *in, att_negotiate_out *out) {
+  MB_NEGOTIATE_HOOK();
   if (!in || !out || in->hdr.type != ATT_T_NEGOTIATE_IN || out->hdr.type != ATT_T_NEGOTIATE_OUT ||
       out->hdr.size < sizeof(att_negotiate_out))
     return ATT_E_INVALID_ARG;

@@ -171,7 +171,7 @@ TEST_CASE("the CLI lists plugins and describes parameters", "[runner][cli]") {
   CHECK(run_cli("describe madgwik", &out) == 2);
   CHECK_THAT(out, Contains("did you mean 'madgwick'"));
   CHECK(run_cli("plugins -p " + test::test_plugin_dir(), &out) == 0);
-  CHECK_THAT(out, Contains("plugin rejected") && Contains("duplicate_id.so") && Contains("test.sdk-probe"));
+  CHECK_THAT(out, Contains("4 plugin file problem(s):") && Contains("duplicate_id.so") && Contains("test.sdk-probe"));
 }
 
 // SIGINT in the middle of a sweep: the finished jobs are kept in run.json, no partial file is left under a

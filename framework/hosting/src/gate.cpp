@@ -1,6 +1,8 @@
 #include <attitude/core/error.hpp>
 #include <attitude/hosting/gate.hpp>
+#include <attitude/hosting/plugin_call.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -34,8 +36,9 @@ bool unit(const att_output &o) {
 
 FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sample> &samples,
                                     std::vector<att_output> &outputs, const GateOptions &opt,
-                                    const std::vector<double> &step_s) {
+                                    const std::vector<double> &step_s, double timeout_s) {
   FilterInstance::RunStatus st;
+  const auto t0 = std::chrono::steady_clock::now();
   outputs.assign(samples.size(), make_output());
   if (!step_s.empty() && step_s.size() != samples.size()) {
     st.ok = false;
@@ -62,7 +65,20 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
                  (r < 0 ? std::string(": ") + result_name(r) + ": " + f.last_error() : std::string());
     return st;
   };
+  // A breach of the output's guard or an exception across the interface: the call's problem.
+  std::string breach;
+  auto update = [&](const att_sample &in, att_output &out) { return f.guarded_update(in, out, breach); };
+  auto failed = [&](std::size_t i, att_result r, const std::string &what) {
+    if (!breach.empty()) {
+      st.ok = false;
+      st.processed = i;
+      st.message = std::string(f.desc().id) + ": " + where(samples, i) + ": " + breach;
+      return st;
+    }
+    return fail(i, r, what);
+  };
   auto save = [&](std::vector<unsigned char> &blob) -> att_result {
+    const PluginCall call(f.desc().id, "state save");
     blob.resize(ext->state_size(raw));
     uint64_t written = 0;
     return ext->save(raw, blob.data(), blob.size(), &written);
@@ -94,6 +110,9 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
   std::size_t last_replayed = kNone;  // the last sample the replay of this step applied
   std::deque<Entry> buffer;
   for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (timeout_s > 0 && i > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s)
+      return fail(i, ATT_OK, "exceeded the time limit of " + std::to_string(timeout_s) + " s");
     att_sample s = samples[i];
     const bool has_mag = (s.valid & ATT_S_MAG) != 0;
     if (has_mag && !(reference > 0)) reference = norm(s.mag);
@@ -108,7 +127,11 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
     if (opt.replay && prev_use && !use && !buffer.empty()) {
       // Perturbation onset: back to the oldest buffered state, replay without the magnetometer.
       const Entry &oldest = buffer.front();
-      att_result r = ext->load(raw, oldest.state.data(), oldest.state.size());
+      att_result r = ATT_OK;
+      {
+        const PluginCall call(f.desc().id, "state load");
+        r = ext->load(raw, oldest.state.data(), oldest.state.size());
+      }
       if (r < 0) return fail(i, r, "restoring the state for the replay");
       for (std::size_t k = 0; k < opt.replay_params.size(); ++k) f.set_param(opt.replay_params[k].first, opt.replay_params[k].second);
       // With states kept after each update the restored state already includes the oldest sample; the
@@ -136,8 +159,8 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
         // authors' FIFO; rewriting it with the replayed states moves two of the 84 development recordings by
         // 0.25-0.54° when a second perturbation starts within replay_s of a replay).
         att_output scratch = make_output();
-        r = raw->update(raw, &past, &scratch);
-        if (r < 0) return fail(e.index, r, "replay");
+        r = update(past, scratch);
+        if (r < 0) return failed(e.index, r, "replay");
       }
       for (std::size_t k = 0; k < opt.replay_params.size(); ++k) f.set_param(opt.replay_params[k].first, normal[k]);
     }
@@ -177,8 +200,8 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
       const att_result r = save(e.state);
       if (r < 0) return fail(i, r, "saving the state");
     }
-    const att_result r = raw->update(raw, &s, &outputs[i]);
-    if (r < 0) return fail(i, r, "update");
+    const att_result r = update(s, outputs[i]);
+    if (r < 0) return failed(i, r, "update");
     outputs[i].t_ns = samples[i].t_ns;
     if (!unit(outputs[i])) {
       outputs[i].valid = 0;

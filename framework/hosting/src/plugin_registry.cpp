@@ -1,4 +1,8 @@
+#include <attitude/core/error.hpp>
+#include <attitude/hosting/plugin_call.hpp>
+#include <attitude/hosting/plugin_description.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
+#include <attitude/hosting/plugin_scan.hpp>
 
 #include <dlfcn.h>
 
@@ -23,9 +27,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::mutex &load_mutex() {
-  static std::mutex m;
-  return m;
+bool same_filter(const att_filter_desc &scanned, const att_filter_desc &now) {
+  if (scanned.param_count != now.param_count) return false;
+  for (uint32_t i = 0; i < scanned.param_count; ++i) {
+    const att_param_desc &a = scanned.params[i], &b = now.params[i];
+    if (a.id != b.id || a.type != b.type || a.count != b.count || std::strcmp(a.key, b.key) != 0) return false;
+  }
+  return true;
 }
 
 bool valid_id(const char *s) {
@@ -156,8 +164,17 @@ std::string validate_library(const att_library *lib, uint32_t version) {
   return {};
 }
 
+std::mutex &plugin_load_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 std::shared_ptr<const PluginLibrary> PluginRegistry::load_file(const std::string &path, std::string &problem) {
-  std::lock_guard<std::mutex> lock(load_mutex());
+  std::lock_guard<std::mutex> lock(plugin_load_mutex());
+  return load_file_unlocked(path, problem);
+}
+
+std::shared_ptr<const PluginLibrary> load_file_unlocked(const std::string &path, std::string &problem) {
   void *h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!h) {
     const char *e = dlerror();
@@ -174,7 +191,7 @@ std::shared_ptr<const PluginLibrary> PluginRegistry::load_file(const std::string
   // The host API and the path string live as long as the process (libraries are never unloaded).
   auto lib = std::make_shared<PluginLibrary>();
   lib->path = path;
-  static std::vector<std::unique_ptr<std::string>> names;  // guarded by load_mutex
+  static std::vector<std::unique_ptr<std::string>> names;  // guarded by plugin_load_mutex()
   static std::vector<std::unique_ptr<att_host_api>> apis;
   names.push_back(std::make_unique<std::string>(fs::path(path).filename().string()));
   apis.push_back(std::make_unique<att_host_api>(att_host_api{sizeof(att_host_api), 0, names.back()->data(), &host_log}));
@@ -188,7 +205,11 @@ std::shared_ptr<const PluginLibrary> PluginRegistry::load_file(const std::string
   att_negotiate_out out{};
   out.hdr.type = ATT_T_NEGOTIATE_OUT;
   out.hdr.size = sizeof out;
-  const att_result r = negotiate(&in, &out);
+  att_result r = ATT_OK;
+  {
+    const PluginCall call(names.back()->c_str(), "attitude_negotiate");
+    r = negotiate(&in, &out);
+  }
   if (r != ATT_OK) {
     problem = path + ": negotiate: returned " + std::to_string(r) +
               (r == ATT_E_UNSUPPORTED ? " (no interface version in [" + std::to_string(in.min_version) + ", " +
@@ -201,7 +222,11 @@ std::shared_ptr<const PluginLibrary> PluginRegistry::load_file(const std::string
               std::to_string(in.min_version) + ", " + std::to_string(in.max_version) + "]";
     return nullptr;
   }
-  const std::string why = validate_library(out.library, out.version);
+  std::string why;
+  {
+    const PluginCall call(names.back()->c_str(), "get_filter");
+    why = validate_library(out.library, out.version);
+  }
   if (!why.empty()) {
     problem = path + ": " + why;
     return nullptr;
@@ -230,7 +255,36 @@ std::vector<std::string> PluginRegistry::default_folders() {
   return dirs;
 }
 
+const att_library &entry_points(const PluginLibrary &lib) {
+  if (lib.library) return *lib.library;
+  if (const att_library *l = lib.loaded.load(std::memory_order_acquire)) return *l;
+  std::string problem;
+  std::shared_ptr<const PluginLibrary> now;
+  {
+    std::lock_guard<std::mutex> lock(plugin_load_mutex());
+    if (const att_library *l = lib.loaded.load(std::memory_order_acquire)) return *l;
+    now = load_file_unlocked(lib.path, problem);
+    if (!now) throw Error(problem);
+    // The code must provide what the scan described: the registry's copies are what the host checks values
+    // against.
+    for (const att_filter_desc *d : lib.filters) {
+      const auto it = std::find_if(now->filters.begin(), now->filters.end(),
+                                   [&](const att_filter_desc *n) { return std::strcmp(n->id, d->id) == 0; });
+      if (it == now->filters.end() || !same_filter(*d, **it))
+        throw Error(lib.path + ": filter '" + d->id +
+                    "' is not what its scan described (the file changed or its "
+                    "descriptors differ from one load to the next); run again to scan it anew");
+    }
+    lib.loaded.store(now->library, std::memory_order_release);
+  }
+  return *now->library;
+}
+
 void PluginRegistry::scan(const std::vector<std::string> &folders) {
+  const std::string cache_path = scan_cache_path();
+  ScanCache cache = read_scan_cache(cache_path);
+  bool cache_changed = false;
+  const double timeout = scan_timeout_s();
   for (const auto &dir : folders) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
@@ -244,10 +298,52 @@ void PluginRegistry::scan(const std::vector<std::string> &folders) {
       const std::string canon = fs::weakly_canonical(p, ec).string();
       if (std::find(loaded_paths_.begin(), loaded_paths_.end(), canon) != loaded_paths_.end()) continue;
       loaded_paths_.push_back(canon);
-      std::string problem;
-      auto lib = load_file(p.string(), problem);
+      FileKey key;
+      ScanRecord rec;
+      if (file_key(p.string(), key) && cache.count(key)) {
+        rec = cache[key];
+        // The cache names the canonical path; messages name the file as found.
+        if (!rec.ok && rec.problem.compare(0, key.path.size(), key.path) == 0 && key.path != p.string())
+          rec.problem = p.string() + rec.problem.substr(key.path.size());
+      } else {
+        rec = scan_in_child(p.string(), timeout);
+        if (!key.path.empty()) {
+          ScanRecord stored = rec;
+          if (!stored.ok && stored.problem.compare(0, p.string().size(), p.string()) == 0)
+            stored.problem = key.path + stored.problem.substr(p.string().size());
+          cache[key] = std::move(stored);
+          cache_changed = true;
+        }
+      }
+      std::shared_ptr<PluginLibrary> lib;
+      if (rec.ok) {
+        try {
+          auto copies = std::make_shared<DescriptorCopies>();
+          lib = std::make_shared<PluginLibrary>();
+          lib->path = p.string();
+          lib->version = deserialise_descriptors(rec.description, *copies);
+          lib->filters = copies->all();
+          lib->copies = copies;
+          // Checked again here, on host memory: the child's answer crossed a pipe from a process running plugin
+          // code, and the cache is a file.
+          std::set<std::string> ids;
+          for (const att_filter_desc *d : lib->filters) {
+            const std::string why = validate_filter_desc(d);
+            if (!why.empty()) throw Error(why);
+            if (!ids.insert(d->id).second)
+              throw Error(std::string("filter '") + d->id + "': id is used twice in this library");
+          }
+          if (lib->filters.empty()) throw Error("no filter");
+          if (lib->version < kMinInterfaceVersion || lib->version > ATT_INTERFACE_VERSION)
+            throw Error("interface version " + std::to_string(lib->version));
+        } catch (const Error &e) {
+          rec.ok = false;
+          rec.problem = p.string() + ": broken: its scan's description is not valid: " + e.what();
+          lib.reset();
+        }
+      }
       if (!lib) {
-        problems_.push_back({p.string(), problem});
+        problems_.push_back({p.string(), rec.problem});
         continue;
       }
       libraries_.push_back(lib);
@@ -263,6 +359,7 @@ void PluginRegistry::scan(const std::vector<std::string> &folders) {
       }
     }
   }
+  if (cache_changed) write_scan_cache(cache_path, cache);
 }
 
 const FilterEntry *PluginRegistry::find(const std::string &id) const {

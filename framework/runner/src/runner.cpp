@@ -484,7 +484,7 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
       if (f.gated) {
         GateOptions gate = f.gate.options;
         if (!(gate.reference_norm_uT > 0) && r.has_reference) gate.reference_norm_uT = r.mag_ref.norm();
-        st = run_gated(inst, r.samples, outs, gate, r.step_s);
+        st = run_gated(inst, r.samples, outs, gate, r.step_s, opt.job_timeout_s);
       } else {
         st = inst.run(r.samples, outs, opt.block, opt.job_timeout_s);
       }

@@ -539,7 +539,7 @@ ATTH_API atth_result atth_filter_create(atth_host *host, const char *filter_id, 
     ci.nominal_rate_hz = nominal_rate_hz;
     char err[512] = "";
     att_filter *raw = nullptr;
-    const att_result r = e->library->library->create(e->desc->id, &ci, &raw, err, sizeof err);
+    const att_result r = attitude::entry_points(*e->library).create(e->desc->id, &ci, &raw, err, sizeof err);
     err[sizeof err - 1] = '\0';
     if (r != ATT_OK || !raw)
       fail(r < 0 ? r : ATT_E_INTERNAL, id + ": the plugin's create() failed (" + attitude::result_name(r) + ")" +

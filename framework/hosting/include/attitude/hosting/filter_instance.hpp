@@ -34,6 +34,9 @@ class FilterInstance {
   void initialize(const att_init_info *init = nullptr);
 
   att_result update(const att_sample &s, att_output &out);
+  // update() with run()'s guards: guard bytes after the output, an exception across the interface caught. On a
+  // breach, `problem` says what happened and the result is ATT_E_INTERNAL.
+  att_result guarded_update(const att_sample &s, att_output &out, std::string &problem);
 
   // Runs the samples through update_batch in blocks of `block` samples (update() per sample if the plugin
   // has no batch slot), writing one output per sample. The outputs are checked on the host side: an

@@ -44,7 +44,9 @@ struct GateOptions {
 };
 
 // Runs all samples through the filter one by one with the gating above. Errors (including a filter without
-// the state extension when replay is on) stop the run and are reported like FilterInstance::run's.
+// the state extension when replay is on) stop the run and are reported like FilterInstance::run's, with the
+// same guards (guard bytes after each output, exceptions across the interface, exit() during a call) and,
+// with timeout_s > 0, the same time limit (checked before each sample).
 //
 // step_s (Recording::step_s): each sample's step in seconds (step_s[0] unused), one per sample, or empty.
 // Given, the wait timer sums these steps and each buffered sample has an age, the running sum of the steps
@@ -53,6 +55,6 @@ struct GateOptions {
 // sample leaves once it is replay_s older than the current one (to 1 ns).
 FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sample> &samples,
                                     std::vector<att_output> &outputs, const GateOptions &options,
-                                    const std::vector<double> &step_s = {});
+                                    const std::vector<double> &step_s = {}, double timeout_s = 0.0);
 
 }  // namespace attitude

@@ -1,5 +1,10 @@
 // Finding, loading and validating filter plugins.
 //
+// Finding (scan): every *.so of the folders is scanned in a child process (plugin_scan.hpp), never loaded into
+// this one; the registry holds host-owned copies of the descriptors. A scanned library's code is loaded into a
+// process only when an instance of one of its filters is created there (entry_points()), so a graph run with
+// --isolate loads plugin code in its job processes alone, and a broken plugin no graph uses is never loaded.
+//
 // Loading: dlopen(RTLD_NOW | RTLD_LOCAL) under one process-wide mutex, the entry symbol looked up with
 // dlsym, the interface version negotiated in [kMinInterfaceVersion, ATT_INTERFACE_VERSION], and
 // everything the plugin returns validated (table sizes, ids, parameter ranges and defaults) before any
@@ -14,6 +19,7 @@
 
 #include <attitude/plugin.h>
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,12 +28,22 @@ namespace attitude {
 
 constexpr uint32_t kMinInterfaceVersion = 1;
 
+class DescriptorCopies;
+
 struct PluginLibrary {
   std::string path;
-  uint32_t version = 0;                   // negotiated interface version
-  const att_library *library = nullptr;   // valid for the process lifetime
-  std::vector<const att_filter_desc *> filters;
+  uint32_t version = 0;  // negotiated interface version
+  // The plugin's tables when load_file() loaded it into this process (valid for the process lifetime); NULL
+  // for a scanned library: entry_points() loads it on first use.
+  const att_library *library = nullptr;
+  std::vector<const att_filter_desc *> filters;  // scanned: into `copies`
+  std::shared_ptr<const DescriptorCopies> copies;
+  mutable std::atomic<const att_library *> loaded{nullptr};  // set by entry_points()
 };
+
+// The library's tables in this process: `library`, or for a scanned library the file loaded (once, under the
+// load lock) and checked to provide the filters and parameters the scan found. Throws Error naming the file.
+const att_library &entry_points(const PluginLibrary &lib);
 
 struct FilterEntry {
   const att_filter_desc *desc = nullptr;
@@ -44,7 +60,8 @@ class PluginRegistry {
   // Loads one file. Returns nullptr and sets `problem` if the file is rejected.
   static std::shared_ptr<const PluginLibrary> load_file(const std::string &path, std::string &problem);
 
-  // Loads every *.so in the folders (non-recursive, sorted by name); missing folders are ignored.
+  // Scans every *.so in the folders (non-recursive, sorted by name) in child processes, through the scan cache;
+  // missing folders are ignored. No plugin code runs in this process.
   void scan(const std::vector<std::string> &folders);
   // The folders scan() would use by default: ATTITUDE_PLUGIN_PATH, then the executable's plugin folder.
   static std::vector<std::string> default_folders();
