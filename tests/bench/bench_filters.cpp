@@ -5,6 +5,7 @@
 // per iteration. Report figures as ratios to direct/madgwick measured in the same run.
 #include <attitude/hosting/filter_instance.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
+#include <attitude/hosting/sample_guard.hpp>
 #include <attitude/io/broad.hpp>
 
 #include <benchmark/benchmark.h>
@@ -108,7 +109,43 @@ void abi_batch(benchmark::State &state, const std::string &id) {
       benchmark::Counter(static_cast<double>(r.samples.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
+// FilterInstance::run as a run uses it: blocks of `block` samples, each handed from a read-only copy, outputs
+// behind guard bytes and checked.
+void host_run(benchmark::State &state, const std::string &id) {
+  const Recording &r = trial();
+  FilterInstance f = make(id);
+  std::vector<att_output> outs;
+  for (auto _ : state) {
+    f.initialize();
+    const FilterInstance::RunStatus st = f.run(r.samples, outs, static_cast<std::size_t>(state.range(0)));
+    benchmark::DoNotOptimize(st.processed);
+    benchmark::DoNotOptimize(outs.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.samples.size()));
+  state.counters["ns_per_update"] =
+      benchmark::Counter(static_cast<double>(r.samples.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+// The read-only copies alone: the recording copied block by block into the mprotect'ed pages run() uses.
+void host_read_only_copy(benchmark::State &state) {
+  const Recording &r = trial();
+  const auto block = static_cast<std::size_t>(state.range(0));
+  ReadOnlySamples ro(block);
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < r.samples.size(); i += block) {
+      const att_sample *in = ro.load(&r.samples[i], std::min(block, r.samples.size() - i), "bench");
+      benchmark::DoNotOptimize(in);
+    }
+    ro.done();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.samples.size()));
+  state.counters["ns_per_update"] =
+      benchmark::Counter(static_cast<double>(r.samples.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 const int kRegistered = [] {
+  benchmark::RegisterBenchmark("host/madgwick/run", host_run, std::string("madgwick"))->Arg(4096)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("host/read_only_copy", host_read_only_copy)->Arg(4096)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("abi/madgwick/per_sample", abi_per_sample, std::string("madgwick"))->Unit(benchmark::kMillisecond);
   // The Kalman filters for handheld devices, one update() per sample like madgwick above (ratios in
   // plugins/robust/README.md).
