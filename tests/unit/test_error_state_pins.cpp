@@ -1,0 +1,144 @@
+// mekf and robust (plugins/mekf, plugins/robust, both built on plugins/sdk's error_state_core.hpp) pinned
+// bitwise: a 64-bit FNV-1a hash of every output (attitude, gyro bias, covariance, status and valid bits of every
+// sample) on deterministic input, recorded with the code as it was before the shared core and the cost work
+// (git 1988417). A refactoring or a speed-up that changes one bit of one output fails here; a change meant to
+// change results must say so and re-record the hashes (the failure message prints the new ones).
+//
+// Inputs: a synthetic minute (attitude exactly known; rotation about changing axes, rests, noise, a gyro bias,
+// an external acceleration and a magnet near the device: every update of both filters runs, including the
+// zero-rate update, the heading clip, the disturbance gate and the magnetometer-latency estimator), in ENU,
+// in NED and in 6-axis mode, with the parameter variants that switch on the other code paths; and the BROAD
+// trial shipped in datasets/broad/ (57,000 samples of a real IMU at 286 Hz).
+#include <attitude/core/synthetic.hpp>
+#include <attitude/io/broad.hpp>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <iomanip>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "support.hpp"
+
+using namespace attitude;
+using namespace attitude::test;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Fnv {
+  uint64_t h = 14695981039346656037ull;
+  void add(const void *p, std::size_t n) {
+    const auto *b = static_cast<const unsigned char *>(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
+  }
+  void add(double v) { add(&v, sizeof v); }
+};
+
+uint64_t hash_outputs(const std::vector<att_output> &outs) {
+  Fnv f;
+  for (const att_output &o : outs) {
+    for (double v : {o.q.w, o.q.x, o.q.y, o.q.z, o.gyro_bias.x, o.gyro_bias.y, o.gyro_bias.z}) f.add(v);
+    for (double v : o.cov) f.add(v);
+    f.add(&o.status, sizeof o.status);
+    f.add(&o.valid, sizeof o.valid);
+  }
+  return f.h;
+}
+
+// One synthetic minute at 100 Hz: slow and fast rotations about changing axes with rests between them
+// (zero-rate updates), noise, a gyro bias, an external acceleration during the fast part and a magnet near
+// the device between 6 and 12 s.
+const Recording &synthetic() {
+  static const Recording r = [] {
+    SyntheticSpec s;
+    s.rate_hz = 100.0;
+    s.q0 = from_euler_zyx(-0.6, 0.1, 0.2);
+    s.segments = {{3.0, Vec3::Zero()},          {4.0, Vec3(0.3, -0.2, 0.8)}, {2.0, Vec3::Zero()},
+                  {5.0, Vec3(-1.5, 0.4, 2.5)},  {3.0, Vec3(0.0, 0.0, 0.0)},  {6.0, Vec3(0.8, 1.2, -0.6)},
+                  {4.0, Vec3::Zero()},          {8.0, Vec3(0.1, -0.1, 3.0)}, {5.0, Vec3::Zero()},
+                  {10.0, Vec3(-0.4, 0.9, 1.1)}, {10.0, Vec3::Zero()}};
+    s.gyro_noise = 0.004;
+    s.accel_noise = 0.05;
+    s.mag_noise = 0.4;
+    s.gyro_bias = Vec3(0.01, -0.02, 0.015);
+    s.external_accel = [](double t) {
+      return (t > 14.0 && t < 20.0) ? Vec3(2.0 * std::sin(2 * kPi * 1.5 * t), 1.5 * std::cos(2 * kPi * 0.9 * t), 0.5)
+                                    : Vec3::Zero();
+    };
+    s.mag_disturbance = magnet_near_static_device;
+    s.seed = 13;
+    return synthesize(s);
+  }();
+  return r;
+}
+
+const Recording &broad_trial() {
+  static const Recording r = read_broad(source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat");
+  return r;
+}
+
+struct Case {
+  std::string name, plugin;
+  std::map<std::string, double> params;
+  uint32_t frame;
+  bool broad;
+  uint64_t expect;
+};
+
+std::string hex(uint64_t h) {
+  std::ostringstream s;
+  s << "0x" << std::hex << std::setw(16) << std::setfill('0') << h << "ull";
+  return s.str();
+}
+
+void check_cases(const std::vector<Case> &cases) {
+  std::ostringstream measured;
+  for (const Case &c : cases) {
+    FilterInstance f = make_filter(c.plugin, c.params, c.frame);
+    std::vector<att_output> outs;
+    run_filter(f, c.broad ? broad_trial() : synthetic(), nullptr, &outs);
+    const uint64_t h = hash_outputs(outs);
+    measured << c.name << ": " << hex(h) << "\n";
+    INFO(c.name << ": measured " << hex(h) << ", pinned " << hex(c.expect));
+    CHECK(h == c.expect);
+  }
+  INFO("measured:\n" << measured.str());
+  SUCCEED(measured.str());
+}
+
+}  // namespace
+
+TEST_CASE("mekf's outputs are bitwise those recorded before the shared error-state core", "[mekf][pinned]") {
+  // clang-format off
+  check_cases({
+    {"mekf synthetic ENU", "mekf", {}, ATT_FRAME_ENU, false, 0x79b9e90ef2e09a3aull},
+    {"mekf synthetic NED", "mekf", {}, ATT_FRAME_NED, false, 0xc94f253e8c8ee322ull},
+    {"mekf synthetic 6axis", "mekf", {{"mode", 1.0}}, ATT_FRAME_ENU, false, 0xcffddcf24209f6e4ull},
+    {"mekf synthetic optimal gain, gate, additive", "mekf",
+     {{"mag_heading_only", 0.0}, {"mag_gate", 3.0}, {"acc_inflation_model", 1.0}, {"acc_lowpass", 0.0},
+      {"mag_norm_tol", 0.2}, {"mag_dip_tol", 0.2}}, ATT_FRAME_ENU, false, 0x619b0e5863fb4620ull},
+    {"mekf BROAD 01", "mekf", {}, ATT_FRAME_ENU, true, 0xb98923fd1180d4d0ull},
+  });
+  // clang-format on
+}
+
+TEST_CASE("robust's outputs are bitwise those recorded before the shared error-state core", "[robust][pinned]") {
+  // clang-format off
+  check_cases({
+    {"robust synthetic ENU", "robust", {}, ATT_FRAME_ENU, false, 0xa66e707fad5ab229ull},
+    {"robust synthetic NED", "robust", {}, ATT_FRAME_NED, false, 0xf100c7f2aab2e10cull},
+    {"robust synthetic 6axis", "robust", {{"mode", 1.0}}, ATT_FRAME_ENU, false, 0xc217874197b10e9aull},
+    {"robust synthetic confirm, dip gate, fixed latency", "robust",
+     {{"mag_confirm", 1.0}, {"mag_dip_tol", 0.1}, {"mag_delay_auto", 0.0}, {"acc_rate_inflation", 0.01},
+      {"mag_rate_inflation", 0.01}}, ATT_FRAME_ENU, false, 0xf356829157a23618ull},
+    {"robust BROAD 01", "robust", {}, ATT_FRAME_ENU, true, 0x627bbf98f85c3bb8ull},
+  });
+  // clang-format on
+}
