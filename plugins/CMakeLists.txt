@@ -10,6 +10,12 @@ install(TARGETS attitude_plugin_sdk EXPORT attitudeTargets)
 install(FILES sdk/include/attitude/plugin_sdk.hpp sdk/include/attitude/plugin_math.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/attitude)
 
+# The error-state Kalman filter core that mekf and robust share (header-only, in shared/; a folder without a
+# CMakeLists.txt, so not a plugin). Not installed: it is the two plugins' code, not part of the SDK.
+add_library(attitude_error_state_core INTERFACE)
+target_include_directories(attitude_error_state_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/shared)
+target_link_libraries(attitude_error_state_core INTERFACE Eigen3::Eigen)
+
 # Every folder with a CMakeLists.txt is a plugin (each calls attitude_add_plugin()).
 file(GLOB _attitude_plugin_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT _attitude_plugin_dirs)

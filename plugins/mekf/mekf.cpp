@@ -111,28 +111,30 @@
 // stops being positive definite (Cholesky test); a non-finite state is replaced by the one before the sample.
 // All matrices are Eigen fixed-size (no allocation in update()).
 #define EIGEN_NO_MALLOC  // any heap allocation by Eigen in this file is a bug (asserted in debug builds)
-#include <attitude/plugin_math.hpp>
-#include <attitude/plugin_sdk.hpp>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <array>
+#include <attitude/error_state_core.hpp>
+#include <attitude/plugin_math.hpp>
+#include <attitude/plugin_sdk.hpp>
 #include <cmath>
 
 namespace {
 
 using namespace attitude;
+using esk::ev;
+using esk::kPi;
+using esk::Mat3;
+using esk::Mat6;
+using esk::pv;
+using esk::rotation;
+using esk::spd;
+using esk::Vec3;
+using esk::wrap_pi;
 using pm::Q;
 using pm::V3;
-using Vec2 = Eigen::Matrix<double, 2, 1>;
-using Vec3 = Eigen::Matrix<double, 3, 1>;
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat3 = Eigen::Matrix<double, 3, 3>;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kStandardGravity = 9.80665;  // m/s^2
 
 enum class Mode : int { k9Axis = 0, k6Axis = 1 };
@@ -170,54 +172,6 @@ struct Params {
   double lost_sigma;           // accelerometer innovation (std devs) beyond which the state is lost; 0 = off
   double gyro_max;             // rad/s: a reading beyond this is not a rate (no MEMS gyro measures it)
 };
-
-inline Vec3 ev(const V3 &v) {
-  return Vec3(v.x, v.y, v.z);
-}
-inline V3 pv(const Vec3 &v) {
-  return {v[0], v[1], v[2]};
-}
-inline Mat3 skew(const Vec3 &v) {
-  Mat3 m;
-  m << 0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0;
-  return m;
-}
-inline Mat3 rotation(const Q &q) {
-  Mat3 r;
-  r.col(0) = ev(pm::rotate(q, V3{1.0, 0.0, 0.0}));
-  r.col(1) = ev(pm::rotate(q, V3{0.0, 1.0, 0.0}));
-  r.col(2) = ev(pm::rotate(q, V3{0.0, 0.0, 1.0}));
-  return r;
-}
-inline double wrap_pi(double a) {
-  a = std::remainder(a, 2.0 * kPi);  // in [−π, π]
-  return a;
-}
-
-// Γ = ∫₀^dt exp([w]× s) ds (see the header).
-inline Mat3 gamma_integral(const Vec3 &w, double dt) {
-  const double n = w.norm();
-  const double th = n * dt;
-  const Mat3 W = skew(w);
-  double a, b;  // Γ = dt I + a W + b W²
-  if (th < 1e-2) {
-    const double t2 = th * th;
-    a = dt * dt * (0.5 - t2 / 24.0);
-    b = dt * dt * dt * (1.0 / 6.0 - t2 / 120.0);
-  } else {
-    a = (1.0 - std::cos(th)) / (n * n);
-    b = (th - std::sin(th)) / (n * n * n);
-  }
-  return dt * Mat3::Identity() + a * W + b * (W * W);
-}
-
-inline bool spd(const Mat6 &P) {
-  if (!P.allFinite()) return false;
-  for (int i = 0; i < 6; ++i)
-    if (!(P(i, i) > 0.0)) return false;
-  const Eigen::LLT<Mat6> llt(P);
-  return llt.info() == Eigen::Success;
-}
 
 class Mekf {
  public:
@@ -328,18 +282,15 @@ class Mekf {
     };
   }
 
-  // Everything that evolves (trivially copyable: the SDK saves and restores it).
-  struct State {
-    Q q;                       // q_enu_from_body, unit
-    V3 b;                      // rad/s, body frame
-    std::array<double, 36> P;  // 6x6 error covariance [δθ_world; δb_body], column-major
-    V3 m_ref;                  // uT, ENU: reference field
-    double psi_ref;            // rad: heading of m_ref (atan2(east, north))
-    double g;                  // m/s^2
-    V3 a_lp;                   // m/s^2, ENU: low-passed specific force (acc_lowpass)
-    V3 last_gyro;              // rad/s: the last usable gyro reading
-    double rate;               // rad/s: |w - b| of the last propagation
-    double gyro_age;           // s since last_gyro
+  // Everything that evolves (trivially copyable: the SDK saves and restores it). The estimate (q, b, P) first.
+  struct State : esk::Estimate {
+    V3 m_ref;         // uT, ENU: reference field
+    double psi_ref;   // rad: heading of m_ref (atan2(east, north))
+    double g;         // m/s^2
+    V3 a_lp;          // m/s^2, ENU: low-passed specific force (acc_lowpass)
+    V3 last_gyro;     // rad/s: the last usable gyro reading
+    double rate;      // rad/s: |w - b| of the last propagation
+    double gyro_age;  // s since last_gyro
     bool has_attitude;
     bool has_mag_ref;
     bool mag_ref_learning;  // m_ref is still the running mean of the first window
@@ -440,7 +391,7 @@ class Mekf {
   }
 
  private:
-  enum class Outcome { kDone, kRejected, kLost };
+  using Outcome = esk::Tilt;
 
   // First attitude: TRIAD from accelerometer + in-gate magnetometer, else the tilt alone (heading unknown).
   bool start_from(const Params &p, const att_sample &r, bool gyro_ok, bool acc_ok, bool mag_ok) {
@@ -460,11 +411,7 @@ class Mekf {
   }
 
   Mat6 initial_covariance(const Params &p, bool heading_unknown) const {
-    Mat6 P = Mat6::Zero();
-    const double sa = p.init_attitude_sigma * p.init_attitude_sigma;
-    const double sb = p.init_bias_sigma * p.init_bias_sigma;
-    P.diagonal() << sa, sa, heading_unknown ? kPi * kPi / 3.0 : sa, sb, sb, sb;
-    return P;
+    return esk::initial_covariance(p.init_attitude_sigma, p.init_bias_sigma, heading_unknown);
   }
 
   void start(const Params &p, const Q &q, bool heading_unknown) {
@@ -495,69 +442,30 @@ class Mekf {
     if (!(dt > 0.0)) return;
     const Vec3 w = ev(wm - state.b);
     state.rate = w.norm();
-    const Mat3 Rk = rotation(state.q);
-    const Mat3 Phi12 = -Rk * gamma_integral(w, dt);
-    state.q = pm::normalized(state.q * pm::exp_rotvec(dt * pv(w)));
-
-    Eigen::Map<Mat6> P(state.P.data());
-    const double sv2 = p.gyro_noise * p.gyro_noise, su2 = p.gyro_bias_rw * p.gyro_bias_rw;
-    const Mat3 A = P.topLeftCorner<3, 3>(), B = P.topRightCorner<3, 3>(), C = P.bottomRightCorner<3, 3>();
-    const Mat3 PhiC = Phi12 * C;
-    const Mat3 A1 = A + Phi12 * B.transpose() + B * Phi12.transpose() + PhiC * Phi12.transpose() +
-                    (sv2 * dt + su2 * dt * dt * dt / 3.0) * Mat3::Identity();
-    const Mat3 B1 = B + PhiC + (0.5 * su2 * dt) * Phi12;
-    P.topLeftCorner<3, 3>() = A1;
-    P.topRightCorner<3, 3>() = B1;
-    P.bottomLeftCorner<3, 3>() = B1.transpose();
-    P.bottomRightCorner<3, 3>() = C + (su2 * dt) * Mat3::Identity();
+    esk::propagate(state, w, dt, p.gyro_noise, p.gyro_bias_rw);
   }
 
-  // Kalman update with M scalar rows, an optional gain mask (see the header), Joseph form and reset.
+  // Kalman update with M scalar rows, an optional gain mask (see the header), Joseph form and reset: the
+  // shared core's; the low-passed specific force lives in the estimated world frame, so it turns with it.
   template <int M>
   bool kalman(const Eigen::Matrix<double, M, 6> &H, const Eigen::Matrix<double, M, 1> &z,
-              const Eigen::Matrix<double, M, M> &R, const Eigen::Matrix<double, 6, 6> *mask, double gate) {
-    Eigen::Map<Mat6> P(state.P.data());
-    const Eigen::Matrix<double, 6, M> PHt = P * H.transpose();
-    const Eigen::Matrix<double, M, M> S = H * PHt + R;
-    const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
-    if (llt.info() != Eigen::Success) return false;
-    if (gate > 0.0 && z.dot(llt.solve(z)) > gate * gate) return false;
-    Eigen::Matrix<double, 6, M> K = llt.solve(PHt.transpose()).transpose();
-    if (mask) K = (*mask) * K;
-    if (freeze_bias_) K.template bottomRows<3>().setZero();
-    const Vec6 dx = K * z;
-    const Mat6 IKH = Mat6::Identity() - K * H;
-    const Mat6 Pn = IKH * P * IKH.transpose() + K * R * K.transpose();
-    if (!dx.allFinite() || !Pn.allFinite()) return false;
-    P = Pn;
-    // Reset [M03]: the error estimate moves into the quaternion and the bias.
-    const Q dq = pm::exp_rotvec(pv(dx.head<3>()));
-    state.q = pm::normalized(dq * state.q);
-    state.b = state.b + pv(dx.tail<3>());
-    if (state.has_a_lp) state.a_lp = pm::rotate(dq, state.a_lp);  // it lives in the corrected world frame
+              const Eigen::Matrix<double, M, M> &R, const Mat6 *mask, double gate) {
+    esk::Correction c;
+    if (!esk::kalman_update<M>(state, H, z, R, mask, freeze_bias_, gate, c)) return false;
+    carry(c);
     return true;
   }
 
-  // Zero-angular-rate update: at rest the gyro reads its bias, z = w_m - b̂ = δb + η, H = [0 I].
+  void carry(const esk::Correction &c) {
+    if (state.has_a_lp) state.a_lp = pm::rotate(c.dq, state.a_lp);
+  }
+
+  // Zero-angular-rate update at rest (the shared core's).
   void update_rest(const Params &p, double dt, bool gyro_ok, const att_vec3 &gyro, bool acc_ok, const att_vec3 &acc) {
-    if (!gyro_ok || !acc_ok) {
-      state.rest_for = 0.0;
-      return;
-    }
-    // Rest: the raw rate and the specific force's departure from g stay small (raw, so that a wrong bias
-    // estimate cannot hide the rest that would correct it).
-    const Vec3 z = ev(pm::v3(gyro) - state.b);
-    const double da = std::fabs(sdk::norm3(acc) - state.g);
-    if (!(sdk::norm3(gyro) < p.rest_rate) || !(da < p.rest_acc)) {
-      state.rest_for = 0.0;
-      return;
-    }
-    state.rest_for += dt;
-    if (state.rest_for < p.rest_time) return;
-    Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
-    H.rightCols<3>().setIdentity();
-    const Mat3 R = (p.zaru_noise * p.zaru_noise) * Mat3::Identity();
-    kalman<3>(H, z, R, nullptr, 0.0);
+    esk::Correction c;
+    if (esk::zero_rate_update(state, state.rest_for, {p.rest_rate, p.rest_acc, p.rest_time}, p.zaru_noise, state.g, dt,
+                              gyro_ok, gyro, acc_ok, acc, freeze_bias_, c))
+      carry(c);
   }
 
   double accel_sigma(const Params &p, double na) const {
@@ -594,25 +502,10 @@ class Mekf {
     }
     const double sigma = accel_sigma(p, nl);
     if (!std::isfinite(sigma) || !(sigma > 0.0)) return Outcome::kRejected;
-    const V3 v = (1.0 / nl) * state.a_lp;
-    const double nxy = std::hypot(v.x, v.y);
-    Vec2 z;
-    if (nxy > 1e-12) {
-      const double k = std::atan2(nxy, v.z) / nxy;
-      z << k * v.y, -k * v.x;
-    } else {
-      z << (v.z < 0.0 ? kPi : 0.0), 0.0;  // upside down: any horizontal axis
-    }
-    Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
-    H(0, 0) = 1.0;
-    H(1, 1) = 1.0;
-    const Eigen::Matrix2d R = (sigma * sigma) * Eigen::Matrix2d::Identity();
-    if (p.lost_sigma > 0.0) {
-      const Eigen::Map<const Mat6> P(state.P.data());
-      const Eigen::Matrix2d S = P.topLeftCorner<2, 2>() + R;
-      if (z.dot(S.ldlt().solve(z)) > p.lost_sigma * p.lost_sigma) return Outcome::kLost;
-    }
-    return kalman<2>(H, z, R, nullptr, 0.0) ? Outcome::kDone : Outcome::kRejected;
+    esk::Correction c;
+    const Outcome o = esk::tilt_update(state, (1.0 / nl) * state.a_lp, sigma, p.lost_sigma, freeze_bias_, c);
+    if (o == Outcome::kDone) carry(c);
+    return o;
   }
 
   bool mag_in_gate(const Params &p, const att_vec3 &m) const {

@@ -60,6 +60,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <attitude/error_state_core.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
@@ -69,15 +70,18 @@
 namespace {
 
 using namespace attitude;
+using esk::ev;
+using esk::kPi;
+using esk::Mat3;
+using esk::Mat6;
+using esk::pv;
+using esk::rotation;
+using esk::spd;
+using esk::Vec3;
+using esk::wrap_pi;
 using pm::Q;
 using pm::V3;
-using Vec2 = Eigen::Matrix<double, 2, 1>;
-using Vec3 = Eigen::Matrix<double, 3, 1>;
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat3 = Eigen::Matrix<double, 3, 3>;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kStandardGravity = 9.80665;  // m/s^2
 constexpr int kHistory = 64;                  // propagation steps kept for the magnetometer latency
 constexpr int kBins = 128;                    // pending (not yet confirmed) heading measurements
@@ -136,55 +140,9 @@ struct Params {
   double mag_clean_dip_tol;    // rad: ... and dip within this of the clean reference
 };
 
-inline Vec3 ev(const V3 &v) {
-  return Vec3(v.x, v.y, v.z);
-}
-inline V3 pv(const Vec3 &v) {
-  return {v[0], v[1], v[2]};
-}
-inline Mat3 skew(const Vec3 &v) {
-  Mat3 m;
-  m << 0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0;
-  return m;
-}
-inline Mat3 rotation(const Q &q) {
-  Mat3 r;
-  r.col(0) = ev(pm::rotate(q, V3{1.0, 0.0, 0.0}));
-  r.col(1) = ev(pm::rotate(q, V3{0.0, 1.0, 0.0}));
-  r.col(2) = ev(pm::rotate(q, V3{0.0, 0.0, 1.0}));
-  return r;
-}
-inline double wrap_pi(double a) {
-  return std::remainder(a, 2.0 * kPi);
-}
 // 1 − e^(−dt/τ): the gain of a first-order low-pass over one step; 1 when τ = 0.
 inline double lowpass_gain(double dt, double tau) {
   return tau > 0.0 ? -std::expm1(-std::max(dt, 0.0) / tau) : 1.0;
-}
-
-// Γ = ∫₀^dt exp([w]× s) ds (see the header).
-inline Mat3 gamma_integral(const Vec3 &w, double dt) {
-  const double n = w.norm();
-  const double th = n * dt;
-  const Mat3 W = skew(w);
-  double a, b;  // Γ = dt I + a W + b W²
-  if (th < 1e-2) {
-    const double t2 = th * th;
-    a = dt * dt * (0.5 - t2 / 24.0);
-    b = dt * dt * dt * (1.0 / 6.0 - t2 / 120.0);
-  } else {
-    a = (1.0 - std::cos(th)) / (n * n);
-    b = (th - std::sin(th)) / (n * n * n);
-  }
-  return dt * Mat3::Identity() + a * W + b * (W * W);
-}
-
-inline bool spd(const Mat6 &P) {
-  if (!P.allFinite()) return false;
-  for (int i = 0; i < 6; ++i)
-    if (!(P(i, i) > 0.0)) return false;
-  const Eigen::LLT<Mat6> llt(P);
-  return llt.info() == Eigen::Success;
 }
 
 class Robust {
@@ -334,11 +292,9 @@ class Robust {
     bool clean;      // every measurement in it was in the clean field
   };
 
-  // Everything that evolves (trivially copyable: the SDK's state extension saves and restores it).
-  struct State {
-    Q q;                                   // q_enu_from_body, unit
-    V3 b;                                  // rad/s, body frame
-    std::array<double, 36> P;              // 6x6 error covariance [δθ_world; δb_body], column-major
+  // Everything that evolves (trivially copyable: the SDK's state extension saves and restores it). The
+  // estimate (q, b, P) first.
+  struct State : esk::Estimate {
     double g;                              // m/s^2
     V3 a_lp;                               // m/s^2, ENU: low-passed specific force
     V3 last_gyro;                          // rad/s
@@ -469,7 +425,7 @@ class Robust {
   }
 
  private:
-  enum class Outcome { kDone, kRejected, kLost };
+  using Outcome = esk::Tilt;
 
   static robust_latency::Config latency_config(const Params &p) {
     robust_latency::Config c;
@@ -509,11 +465,7 @@ class Robust {
   }
 
   Mat6 initial_covariance(const Params &p, bool heading_unknown) const {
-    Mat6 P = Mat6::Zero();
-    const double sa = p.init_attitude_sigma * p.init_attitude_sigma;
-    const double sb = p.init_bias_sigma * p.init_bias_sigma;
-    P.diagonal() << sa, sa, heading_unknown ? kPi * kPi / 3.0 : sa, sb, sb, sb;
-    return P;
+    return esk::initial_covariance(p.init_attitude_sigma, p.init_bias_sigma, heading_unknown);
   }
 
   void start(const Params &p, const Q &q, bool heading_unknown) {
@@ -545,70 +497,35 @@ class Robust {
     const Vec3 w = ev(wm - state.b);
     state.rate = w.norm();
     state.w = pv(w);
-    const Mat3 Rk = rotation(state.q);
-    const Mat3 Phi12 = -Rk * gamma_integral(w, dt);
-    const V3 step = dt * pv(w);
-    state.q = pm::normalized(state.q * pm::exp_rotvec(step));
+    const V3 step = esk::propagate(state, w, dt, p.gyro_noise, p.gyro_bias_rw);
     state.hist_head = (state.hist_head + 1) % kHistory;
     state.hist_r[static_cast<std::size_t>(state.hist_head)] = step;
     state.hist_dt[static_cast<std::size_t>(state.hist_head)] = dt;
     state.hist_n = std::min(state.hist_n + 1, kHistory);
-
-    Eigen::Map<Mat6> P(state.P.data());
-    const double sv2 = p.gyro_noise * p.gyro_noise, su2 = p.gyro_bias_rw * p.gyro_bias_rw;
-    const Mat3 A = P.topLeftCorner<3, 3>(), B = P.topRightCorner<3, 3>(), C = P.bottomRightCorner<3, 3>();
-    const Mat3 PhiC = Phi12 * C;
-    const Mat3 A1 = A + Phi12 * B.transpose() + B * Phi12.transpose() + PhiC * Phi12.transpose() +
-                    (sv2 * dt + su2 * dt * dt * dt / 3.0) * Mat3::Identity();
-    const Mat3 B1 = B + PhiC + (0.5 * su2 * dt) * Phi12;
-    P.topLeftCorner<3, 3>() = A1;
-    P.topRightCorner<3, 3>() = B1;
-    P.bottomLeftCorner<3, 3>() = B1.transpose();
-    P.bottomRightCorner<3, 3>() = C + (su2 * dt) * Mat3::Identity();
   }
 
-  // Kalman update with M rows, optional gain mask, Joseph form and reset [M03].
+  // Kalman update with M rows, optional gain mask, Joseph form and reset [M03] (the shared core's); the
+  // heading corrections are summed (the pending bins are shifted by them) and the low-passed specific force,
+  // in the estimated world frame, turns with it.
   template <int M>
   bool kalman(const Eigen::Matrix<double, M, 6> &H, const Eigen::Matrix<double, M, 1> &z,
               const Eigen::Matrix<double, M, M> &R, const Mat6 *mask) {
-    Eigen::Map<Mat6> P(state.P.data());
-    const Eigen::Matrix<double, 6, M> PHt = P * H.transpose();
-    const Eigen::Matrix<double, M, M> S = H * PHt + R;
-    const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
-    if (llt.info() != Eigen::Success) return false;
-    Eigen::Matrix<double, 6, M> K = llt.solve(PHt.transpose()).transpose();
-    if (mask) K = (*mask) * K;
-    if (freeze_bias_) K.template bottomRows<3>().setZero();
-    const Vec6 dx = K * z;
-    const Mat6 IKH = Mat6::Identity() - K * H;
-    const Mat6 Pn = IKH * P * IKH.transpose() + K * R * K.transpose();
-    if (!dx.allFinite() || !Pn.allFinite()) return false;
-    P = Pn;
-    const Q dq = pm::exp_rotvec(pv(dx.head<3>()));
-    state.q = pm::normalized(dq * state.q);
-    state.b = state.b + pv(dx.tail<3>());
-    state.heading_corr += dx[2];
-    if (state.has_a_lp) state.a_lp = pm::rotate(dq, state.a_lp);  // it lives in the corrected world frame
+    esk::Correction c;
+    if (!esk::kalman_update<M>(state, H, z, R, mask, freeze_bias_, 0.0, c)) return false;
+    carry(c);
     return true;
   }
 
+  void carry(const esk::Correction &c) {
+    state.heading_corr += c.dx[2];
+    if (state.has_a_lp) state.a_lp = pm::rotate(c.dq, state.a_lp);
+  }
+
   void update_rest(const Params &p, double dt, bool gyro_ok, const att_vec3 &gyro, bool acc_ok, const att_vec3 &acc) {
-    if (!gyro_ok || !acc_ok) {
-      state.rest_for = 0.0;
-      return;
-    }
-    const double da = std::fabs(sdk::norm3(acc) - state.g);
-    if (!(sdk::norm3(gyro) < p.rest_rate) || !(da < p.rest_acc)) {
-      state.rest_for = 0.0;
-      return;
-    }
-    state.rest_for += dt;
-    if (state.rest_for < p.rest_time) return;
-    Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
-    H.rightCols<3>().setIdentity();
-    const Mat3 R = (p.zaru_noise * p.zaru_noise) * Mat3::Identity();
-    const Vec3 z = ev(pm::v3(gyro) - state.b);
-    kalman<3>(H, z, R, nullptr);
+    esk::Correction c;
+    if (esk::zero_rate_update(state, state.rest_for, {p.rest_rate, p.rest_acc, p.rest_time}, p.zaru_noise, state.g, dt,
+                              gyro_ok, gyro, acc_ok, acc, freeze_bias_, c))
+      carry(c);
   }
 
   Outcome update_accel(const Params &p, const V3 &a, double dt) {
@@ -629,25 +546,10 @@ class Robust {
     const double s_norm = p.acc_noise * std::exp(p.acc_inflation * std::sqrt(std::fabs(nl - state.g))) / nl;
     const double sigma = std::hypot(s_norm, p.acc_rate_inflation * state.rate);
     if (!std::isfinite(sigma) || !(sigma > 0.0)) return Outcome::kRejected;
-    const V3 v = (1.0 / nl) * state.a_lp;
-    const double nxy = std::hypot(v.x, v.y);
-    Vec2 z;
-    if (nxy > 1e-12) {
-      const double k = std::atan2(nxy, v.z) / nxy;
-      z << k * v.y, -k * v.x;
-    } else {
-      z << (v.z < 0.0 ? kPi : 0.0), 0.0;
-    }
-    Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
-    H(0, 0) = 1.0;
-    H(1, 1) = 1.0;
-    const Eigen::Matrix2d R = (sigma * sigma) * Eigen::Matrix2d::Identity();
-    if (p.lost_sigma > 0.0) {
-      const Eigen::Map<const Mat6> P(state.P.data());
-      const Eigen::Matrix2d S = P.topLeftCorner<2, 2>() + R;
-      if (z.dot(S.ldlt().solve(z)) > p.lost_sigma * p.lost_sigma) return Outcome::kLost;
-    }
-    return kalman<2>(H, z, R, nullptr) ? Outcome::kDone : Outcome::kRejected;
+    esk::Correction c;
+    const Outcome o = esk::tilt_update(state, (1.0 / nl) * state.a_lp, sigma, p.lost_sigma, freeze_bias_, c);
+    if (o == Outcome::kDone) carry(c);
+    return o;
   }
 
   // The attitude of `delay` seconds ago as now estimated: the present one with the last steps undone.
