@@ -43,6 +43,8 @@ struct Estimator {
   bool ready;   // info has reached min_info once (the argmin stands until new windows move it)
   double now;
   int head, n;
+  int ordered;                     // newest samples whose gyro times t do not decrease (all of them in practice)
+  double last_dt, memory_of_f, f;  // the forgetting factor f of step last_dt and memory memory_of_f
 
   static int candidates(const Config &c) {
     if (!(c.step > 0.0) || !(c.max >= 0.0)) return 1;
@@ -61,11 +63,16 @@ struct Estimator {
     n = n < kRing ? n + 1 : kRing;
     const auto h = static_cast<std::size_t>(head);
     t[h] = now - 0.5 * dt;
+    ordered = (n > 1 && t[h] >= t[at(1)]) ? (ordered < kRing ? ordered + 1 : kRing) : 1;
     tm[h] = now;
     w[h] = rate;
     has_m[h] = field != nullptr;
     if (field) m[h] = *field;
-    const double f = c.memory > 0.0 ? std::exp(-dt / c.memory) : 0.0;
+    if (!(dt == last_dt && c.memory == memory_of_f)) {
+      f = c.memory > 0.0 ? std::exp(-dt / c.memory) : 0.0;
+      last_dt = dt;
+      memory_of_f = c.memory;
+    }
     const int K = candidates(c);
     for (int k = 0; k < K; ++k) cost[static_cast<std::size_t>(k)] *= f;
     info *= f;
@@ -109,6 +116,65 @@ struct Estimator {
     return false;
   }
 
+  // e_k = |m(t) − m(t − T) + Σ_i h_i ω(s_i − d_k) × m̄_i|² scale for each candidate d_k (trapezoid over the
+  // magnetometer intervals i < j0: h_i their length, m̄_i their mean field, s_i their middle); false when the
+  // gyro history does not reach back to some s_i − d_k (the window is then not used).
+  bool residuals(const Config &c, int K, int j0, const V &dm, double scale, std::array<double, kGrid> &e) const {
+    for (int k = 0; k < K; ++k) {
+      const double d = k * c.step;
+      V r = dm;
+      for (int i = 0; i < j0; ++i) {
+        const std::size_t b = at(i), a = at(i + 1);
+        const double h = tm[b] - tm[a], s = 0.5 * (tm[a] + tm[b]) - d;
+        V wr;
+        if (!rate_at(std::fmin(s, t[at(0)]), i > 0 ? i - 1 : 0, wr)) return false;
+        const V mm = {0.5 * (m[a][0] + m[b][0]), 0.5 * (m[a][1] + m[b][1]), 0.5 * (m[a][2] + m[b][2])};
+        const V x = cross(wr, mm);
+        for (int j = 0; j < 3; ++j) r[static_cast<std::size_t>(j)] += h * x[static_cast<std::size_t>(j)];
+      }
+      e[static_cast<std::size_t>(k)] = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) * scale;
+    }
+    return true;
+  }
+
+  // The same sums, bitwise, when the gyro times are in order (t non-increasing with the age index): the
+  // interval rate_at() finds for (i, k) is then the first one from max(i − 1, 0) whose older end is at or
+  // before the time looked up, and that index never decreases with k (earlier times) nor with i (earlier
+  // intervals), so one pointer per candidate walks the history once instead of a search per (i, k).
+  bool residuals_ordered(const Config &c, int K, int j0, const V &dm, double scale,
+                         std::array<double, kGrid> &e) const {
+    std::array<V, kGrid> r;
+    std::array<int, kGrid> ptr{};
+    for (int k = 0; k < K; ++k) r[static_cast<std::size_t>(k)] = dm;
+    const double t0 = t[at(0)];
+    for (int i = 0; i < j0; ++i) {
+      const std::size_t b = at(i), a = at(i + 1);
+      const double h = tm[b] - tm[a], mid = 0.5 * (tm[a] + tm[b]);
+      const V mm = {0.5 * (m[a][0] + m[b][0]), 0.5 * (m[a][1] + m[b][1]), 0.5 * (m[a][2] + m[b][2])};
+      const int from = i > 0 ? i - 1 : 0;
+      for (int k = 0; k < K; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
+        const double s = std::fmin(mid - k * c.step, t0);
+        int q = ptr[kk] > from ? ptr[kk] : from;
+        while (q + 1 < n && t[at(q + 1)] > s) ++q;
+        if (q + 1 >= n) return false;
+        ptr[kk] = q;
+        const std::size_t ia = at(q + 1), ib = at(q);
+        if (!(s <= t[ib])) return false;
+        const double u = t[ib] > t[ia] ? (s - t[ia]) / (t[ib] - t[ia]) : 0.0;
+        V wr;
+        for (int j = 0; j < 3; ++j) wr[static_cast<std::size_t>(j)] = w[ia][j] + u * (w[ib][j] - w[ia][j]);
+        const V x = cross(wr, mm);
+        for (int j = 0; j < 3; ++j) r[kk][static_cast<std::size_t>(j)] += h * x[static_cast<std::size_t>(j)];
+      }
+    }
+    for (int k = 0; k < K; ++k) {
+      const V &rk = r[static_cast<std::size_t>(k)];
+      e[static_cast<std::size_t>(k)] = (rk[0] * rk[0] + rk[1] * rk[1] + rk[2] * rk[2]) * scale;
+    }
+    return true;
+  }
+
   void use_window(const Config &c, double dt, double ref_norm) {
     // The oldest end: the first sample at least T before the newest, every sample in between with a field.
     int j0 = -1;
@@ -137,20 +203,10 @@ struct Estimator {
     const double scale = 1.0 / (0.25 * (n0 + n1) * (n0 + n1) * T * T);
     const int K = candidates(c);
     std::array<double, kGrid> e{};
-    for (int k = 0; k < K; ++k) {
-      const double d = k * c.step;
-      V r = dm;
-      for (int i = 0; i < j0; ++i) {  // trapezoid: −∫ ω(s − d) × m(s) ds over each magnetometer interval
-        const std::size_t b = at(i), a = at(i + 1);
-        const double h = tm[b] - tm[a], s = 0.5 * (tm[a] + tm[b]) - d;
-        V wr;
-        if (!rate_at(std::fmin(s, t[at(0)]), i > 0 ? i - 1 : 0, wr))
-          return;  // not enough gyro history for this candidate: skip the window
-        const V mm = {0.5 * (m[a][0] + m[b][0]), 0.5 * (m[a][1] + m[b][1]), 0.5 * (m[a][2] + m[b][2])};
-        const V x = cross(wr, mm);
-        for (int j = 0; j < 3; ++j) r[static_cast<std::size_t>(j)] += h * x[static_cast<std::size_t>(j)];
-      }
-      e[static_cast<std::size_t>(k)] = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) * scale;
+    if (ordered >= n) {
+      if (!residuals_ordered(c, K, j0, dm, scale, e)) return;
+    } else {
+      if (!residuals(c, K, j0, dm, scale, e)) return;
     }
     for (int k = 0; k < K; ++k) cost[static_cast<std::size_t>(k)] += dt * e[static_cast<std::size_t>(k)];
     info += dt;

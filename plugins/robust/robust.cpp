@@ -51,10 +51,11 @@
 // across the phone users and across halves of the BROAD trials (README.md).
 //
 // Robustness (from mekf): accelerometer innovation beyond lost_sigma σ re-initialises (ATT_ST_RECOVERED); P is
-// symmetrised every step and reset when not positive definite; a non-finite state is replaced by the one
-// before the sample. Fixed-size Eigen only (no allocation in update()); the state (including the pending
-// bins and the propagation history) is trivially copyable, so the SDK's attitude.state/1 extension saves
-// and restores it bitwise.
+// symmetrised every step and reset when not positive definite; no step stores a non-finite state (a
+// correction or a low-passed specific force that is not finite is not applied; the filter starts again should
+// the bias or the heading sum overflow), so no copy of the state is kept per sample. Fixed-size Eigen only (no
+// allocation in update()); the state (including the pending bins and the propagation history) is trivially copyable, so
+// the SDK's attitude.state/1 extension saves and restores it bitwise.
 #define EIGEN_NO_MALLOC  // any heap allocation by Eigen in this file is a bug (asserted in debug builds)
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -310,6 +311,7 @@ class Robust {
     double clear_for;                      // s undisturbed since the last disturbance
     double heading_corr;                   // rad: sum of the heading corrections applied
     std::array<V3, kHistory> hist_r;       // body rotation vector of each propagation step
+    std::array<Q, kHistory> hist_q;        // its quaternion exp(r)
     std::array<double, kHistory> hist_dt;  // its duration
     int hist_head, hist_n;
     std::array<Bin, kBins> bins;
@@ -384,7 +386,6 @@ class Robust {
       return;
     }
 
-    const State before = state;
     const double dt = std::isfinite(s.dt) && s.dt > 0.0 ? s.dt : 0.0;
     state.t += dt;
     predict(p, dt, gyro_ok, r.gyro);
@@ -395,13 +396,8 @@ class Robust {
     freeze_bias_ = p.bias_max_rate > 0.0 && state.rate > p.bias_max_rate;
     if (p.zaru_noise > 0.0) update_rest(p, dt, gyro_ok, r.gyro, acc_ok, r.accel);
     const Outcome acc = acc_ok ? update_accel(p, pm::v3(r.accel), dt) : Outcome::kDone;
-    if (acc == Outcome::kLost) {
-      state.has_attitude = false;
-      state.has_a_lp = false;
-      state.rest_for = 0.0;
-      state.bin_n = 0;
-      state.hist_n = 0;
-      start_from(p, r, gyro_ok, acc_ok, mag_ok);
+    if (acc == Outcome::kLost) {  // a garbage rate integrated, say: start again from this sample
+      restart_from(p, r, gyro_ok, acc_ok, mag_ok);
       out.status |= ATT_ST_RECOVERED;
       write(p, out);
       return;
@@ -412,8 +408,13 @@ class Robust {
 
     Eigen::Map<Mat6> P(state.P.data());
     P = 0.5 * (P + P.transpose()).eval();
+    // Every step keeps these finite (the quaternion is renormalised, a non-finite correction or low-passed
+    // force is not applied); only an overflow of the bias or of the heading sum could end here: start again.
     if (!pm::finite(state.q) || !pm::finite(state.b) || !pm::finite(state.a_lp) || !std::isfinite(state.heading_corr)) {
-      state = before;
+      state.b = V3{};
+      state.a_lp = V3{};
+      state.heading_corr = 0.0;
+      restart_from(p, r, gyro_ok, acc_ok, mag_ok);
       out.status |= ATT_ST_RECOVERED;
     }
     state.q = pm::normalized(state.q);
@@ -426,6 +427,16 @@ class Robust {
 
  private:
   using Outcome = esk::Tilt;
+
+  // Starts again from this sample (TRIAD or the tilt); the reference field and gravity stay.
+  void restart_from(const Params &p, const att_sample &r, bool gyro_ok, bool acc_ok, bool mag_ok) {
+    state.has_attitude = false;
+    state.has_a_lp = false;
+    state.rest_for = 0.0;
+    state.bin_n = 0;
+    state.hist_n = 0;
+    start_from(p, r, gyro_ok, acc_ok, mag_ok);
+  }
 
   static robust_latency::Config latency_config(const Params &p) {
     robust_latency::Config c;
@@ -497,9 +508,10 @@ class Robust {
     const Vec3 w = ev(wm - state.b);
     state.rate = w.norm();
     state.w = pv(w);
-    const V3 step = esk::propagate(state, w, dt, p.gyro_noise, p.gyro_bias_rw);
+    const esk::Step step = esk::propagate(state, w, dt, p.gyro_noise, p.gyro_bias_rw);
     state.hist_head = (state.hist_head + 1) % kHistory;
-    state.hist_r[static_cast<std::size_t>(state.hist_head)] = step;
+    state.hist_r[static_cast<std::size_t>(state.hist_head)] = step.r;
+    state.hist_q[static_cast<std::size_t>(state.hist_head)] = step.q;
     state.hist_dt[static_cast<std::size_t>(state.hist_head)] = dt;
     state.hist_n = std::min(state.hist_n + 1, kHistory);
   }
@@ -532,11 +544,20 @@ class Robust {
     const double na = pm::norm(a);
     if (!std::isfinite(na) || na < p.acc_free_fall * state.g) return Outcome::kRejected;
     const V3 aw = pm::rotate(state.q, a);
+    if (!pm::finite(aw)) {  // an overflowing reading: not used, the low-pass starts again
+      state.has_a_lp = false;
+      return Outcome::kRejected;
+    }
     if (!state.has_a_lp) {
       state.a_lp = aw;
       state.has_a_lp = true;
     } else {
-      state.a_lp = state.a_lp + lowpass_gain(dt, p.acc_lowpass) * (aw - state.a_lp);
+      const V3 a_lp = state.a_lp + lowpass_gain(dt, p.acc_lowpass) * (aw - state.a_lp);
+      if (!pm::finite(a_lp)) {  // an overflowing reading: not used, the low-pass starts again
+        state.has_a_lp = false;
+        return Outcome::kRejected;
+      }
+      state.a_lp = a_lp;
     }
     const double nl = pm::norm(state.a_lp);
     if (!std::isfinite(nl) || !(nl > 0.0)) {
@@ -560,7 +581,8 @@ class Robust {
       const auto k = static_cast<std::size_t>((state.hist_head - i + kHistory) % kHistory);
       const double d = state.hist_dt[k];
       const double f = d > left ? left / d : 1.0;
-      q = q * pm::exp_rotvec(-f * state.hist_r[k]);
+      // A whole step is undone by the conjugate of its quaternion (bitwise exp(−r): exp_rotvec is odd).
+      q = q * (f == 1.0 ? pm::conj(state.hist_q[k]) : pm::exp_rotvec(-f * state.hist_r[k]));
       left -= f * d;
     }
     return pm::normalized(q);

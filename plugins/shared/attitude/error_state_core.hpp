@@ -120,12 +120,18 @@ inline Mat3 gamma_integral(const Vec3 &w, double dt) {
 }
 
 // One step with the bias-corrected rate w (rad/s, body) over dt > 0 s; sv = σ_v (rad/s/√Hz), su = σ_u
-// (rad/s²/√Hz). Returns the rotation vector of the step, w dt.
-inline V3 propagate(Estimate &x, const Vec3 &w, double dt, double sv, double su) {
+// (rad/s²/√Hz). Returns the step's rotation vector w dt and its quaternion exp(w dt).
+struct Step {
+  V3 r;
+  Q q;
+};
+
+inline Step propagate(Estimate &x, const Vec3 &w, double dt, double sv, double su) {
   const Mat3 Rk = rotation(x.q);
   const Mat3 Phi12 = -Rk * gamma_integral(w, dt);
-  const V3 step = dt * pv(w);
-  x.q = pm::normalized(x.q * pm::exp_rotvec(step));
+  const V3 r = dt * pv(w);
+  const Q dq = pm::exp_rotvec(r);
+  x.q = pm::normalized(x.q * dq);
 
   Eigen::Map<Mat6> P = cov(x);
   const double sv2 = sv * sv, su2 = su * su;
@@ -138,7 +144,7 @@ inline V3 propagate(Estimate &x, const Vec3 &w, double dt, double sv, double su)
   P.topRightCorner<3, 3>() = B1;
   P.bottomLeftCorner<3, 3>() = B1.transpose();
   P.bottomRightCorner<3, 3>() = C + (su2 * dt) * Mat3::Identity();
-  return step;
+  return {r, dq};
 }
 
 // ---------------------------------------------------------------------------------------------------------
