@@ -19,6 +19,7 @@ namespace robust_latency {
 
 constexpr int kGrid = 41;   // candidate delays at most
 constexpr int kRing = 256;  // samples kept (the window plus the largest delay, with margin)
+static_assert((kRing & (kRing - 1)) == 0, "kRing is a power of two (at() masks the index)");
 
 using V = std::array<double, 3>;
 
@@ -30,6 +31,8 @@ struct Config {
   double min_rate = 0.5;  // rad/s: mean |ω| over the window below which it is not used
   double norm_tol = 3.0;  // uT: | |m| − ref_norm | above which it is not used; 0 = no check
   double min_info = 2.0;  // s: weight (seconds of used windows) before the estimate is valid
+  double every = 0.0;     // s: a usable window is evaluated at most this often, weighted by the usable
+                          // time since the last one; 0 = every magnetometer sample
 };
 
 struct Estimator {
@@ -44,6 +47,7 @@ struct Estimator {
   double now;
   int head, n;
   int ordered;                     // newest samples whose gyro times t do not decrease (all of them in practice)
+  double since;                    // s: usable time since the last evaluated window
   double last_dt, memory_of_f, f;  // the forgetting factor f of step last_dt and memory memory_of_f
 
   static int candidates(const Config &c) {
@@ -76,7 +80,8 @@ struct Estimator {
     const int K = candidates(c);
     for (int k = 0; k < K; ++k) cost[static_cast<std::size_t>(k)] *= f;
     info *= f;
-    if (field) use_window(c, dt, ref_norm);
+    if (field && use_window(c, dt, ref_norm)) return;
+    since = 0.0;
   }
 
   // The estimate (s), or `fallback` until min_info seconds of windows have been used.
@@ -101,7 +106,7 @@ struct Estimator {
     return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
   }
   static double norm(const V &a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
-  std::size_t at(int i) const { return static_cast<std::size_t>((head - i + kRing) % kRing); }  // i = 0: newest
+  std::size_t at(int i) const { return static_cast<std::size_t>((head - i) & (kRing - 1)); }  // i = 0: newest
 
   // The rate at time s, linearly interpolated between the gyro samples; false outside the history.
   bool rate_at(double s, int from, V &out) const {
@@ -154,7 +159,7 @@ struct Estimator {
       const int from = i > 0 ? i - 1 : 0;
       for (int k = 0; k < K; ++k) {
         const auto kk = static_cast<std::size_t>(k);
-        const double s = std::fmin(mid - k * c.step, t0);
+        const double sk = mid - k * c.step, s = sk < t0 ? sk : t0;  // fmin: neither is NaN
         int q = ptr[kk] > from ? ptr[kk] : from;
         while (q + 1 < n && t[at(q + 1)] > s) ++q;
         if (q + 1 >= n) return false;
@@ -175,42 +180,47 @@ struct Estimator {
     return true;
   }
 
-  void use_window(const Config &c, double dt, double ref_norm) {
+  // false when the newest window cannot be used (then the usable time since the last evaluation is dropped).
+  bool use_window(const Config &c, double dt, double ref_norm) {
     // The oldest end: the first sample at least T before the newest, every sample in between with a field.
     int j0 = -1;
     for (int i = 1; i < n; ++i) {
-      if (!has_m[at(i)]) return;
+      if (!has_m[at(i)]) return false;
       if (tm[at(0)] - tm[at(i)] >= c.window - 1e-9) {
         j0 = i;
         break;
       }
     }
-    if (j0 < 1) return;
+    if (j0 < 1) return false;
     const V &m1 = m[at(0)], &m0 = m[at(j0)];
     const double n1 = norm(m1), n0 = norm(m0);
-    if (!(n1 > 0.0) || !(n0 > 0.0)) return;
+    if (!(n1 > 0.0) || !(n0 > 0.0)) return false;
     if (c.norm_tol > 0.0 && ref_norm > 0.0 &&
         (std::fabs(n1 - ref_norm) > c.norm_tol || std::fabs(n0 - ref_norm) > c.norm_tol))
-      return;
+      return false;
     double mean_rate = 0.0, T = 0.0;
     for (int i = 0; i < j0; ++i) {
       const double h = tm[at(i)] - tm[at(i + 1)];
       mean_rate += h * norm(w[at(i)]);
       T += h;
     }
-    if (!(T > 0.0) || mean_rate / T < c.min_rate) return;
+    if (!(T > 0.0) || mean_rate / T < c.min_rate) return false;
+    since += dt;
+    if (since + 0.5 * dt < c.every) return true;  // represented by a later evaluation
     const V dm = {m1[0] - m0[0], m1[1] - m0[1], m1[2] - m0[2]};
     const double scale = 1.0 / (0.25 * (n0 + n1) * (n0 + n1) * T * T);
     const int K = candidates(c);
     std::array<double, kGrid> e{};
     if (ordered >= n) {
-      if (!residuals_ordered(c, K, j0, dm, scale, e)) return;
+      if (!residuals_ordered(c, K, j0, dm, scale, e)) return false;
     } else {
-      if (!residuals(c, K, j0, dm, scale, e)) return;
+      if (!residuals(c, K, j0, dm, scale, e)) return false;
     }
-    for (int k = 0; k < K; ++k) cost[static_cast<std::size_t>(k)] += dt * e[static_cast<std::size_t>(k)];
-    info += dt;
+    for (int k = 0; k < K; ++k) cost[static_cast<std::size_t>(k)] += since * e[static_cast<std::size_t>(k)];
+    info += since;
+    since = 0.0;
     if (info >= c.min_info) ready = true;
+    return true;
   }
 };
 

@@ -137,6 +137,7 @@ struct Params {
   double mag_delay_norm_tol;   // uT: windows whose |m| is farther from the reference are not used; 0 = no check
   double mag_delay_min_info;   // s: used windows before the estimate replaces mag_delay
   double mag_delay_offset;     // s: added to the estimate before it is used
+  double mag_delay_every;      // s: a usable window is evaluated at most this often; 0 = every sample
   double mag_clean_norm_tol;   // uT: clean field (bias learnt from the heading above bias_max_rate); 0 = off
   double mag_clean_dip_tol;    // rad: ... and dip within this of the clean reference
 };
@@ -272,6 +273,10 @@ class Robust {
         sdk::real<P>(47, "mag_delay_offset", &P::mag_delay_offset, -0.012, -0.1, 0.1, "s",
                      "added to the estimated latency before it is used (the result clamped to [0, 0.2] s): the "
                      "filter's best compensation is below the kinematic estimate (see the header)",
+                     rt),
+        sdk::real<P>(48, "mag_delay_every", &P::mag_delay_every, 0.0, 0.0, 1.0, "s",
+                     "the latency estimator evaluates a usable window at most this often (weighted by the usable "
+                     "time since the last one); 0 = at every magnetometer sample",
                      rt),
         sdk::real<P>(45, "mag_clean_norm_tol", &P::mag_clean_norm_tol, 2.0, 0.0, 1e3, "uT",
                      "a heading update whose field is within this of the clean reference's norm (and within "
@@ -447,6 +452,7 @@ class Robust {
     c.min_rate = p.mag_delay_min_rate;
     c.norm_tol = p.mag_delay_norm_tol;
     c.min_info = p.mag_delay_min_info;
+    c.every = p.mag_delay_every;
     return c;
   }
 

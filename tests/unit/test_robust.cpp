@@ -329,8 +329,8 @@ Vec3 latency_test_rate(double t) {
           2.0 * std::sin(2.0 * kPi * 0.3 * t + 1.1)};
 }
 
-double estimate_latency(double delay) {
-  const double dt = 0.01, fine = 1e-4, duration = 60.0;
+double estimate_latency(double delay, double dt = 0.01, double every = 0.0) {
+  const double fine = 1e-4, duration = 60.0;
   const Vec3 h(0.0, 20.0, -40.0);  // uT, world
   // R(t) on a fine grid (q̇ = ½ q ⊗ ω), kept for the delayed lookups.
   const auto n_fine = static_cast<std::size_t>(duration / fine) + 1;
@@ -351,6 +351,7 @@ double estimate_latency(double delay) {
   };
   robust_latency::Config c;
   c.norm_tol = 0.0;
+  c.every = every;
   auto est = std::make_unique<robust_latency::Estimator>();
   est->reset();
   for (int k = 1; k * dt <= duration - 1e-9; ++k) {
@@ -370,4 +371,17 @@ TEST_CASE("robust: the magnetometer latency estimate settles at the true latency
   INFO("estimated " << 1e3 * d30 << " ms for 30 ms, " << 1e3 * d0 << " ms for 0");
   CHECK(d30 == Approx(0.030).margin(0.0025));
   CHECK(d0 == Approx(0.0).margin(0.0025));
+}
+
+// mag_delay_every: at 400 Hz with a window evaluated every 0.01 s (each weighted by the usable time since the
+// last one, so the estimator's memory and min_info stay in seconds), the estimate settles as closely as with
+// every window (a quarter of the windows' cost).
+TEST_CASE("robust: the latency estimate with decimated windows settles at the true latency", "[robust][latency]") {
+  const double all30 = estimate_latency(0.030, 0.0025), dec30 = estimate_latency(0.030, 0.0025, 0.01);
+  const double dec0 = estimate_latency(0.0, 0.0025, 0.01);
+  INFO("30 ms: every window " << 1e3 * all30 << " ms, every 0.01 s " << 1e3 * dec30 << " ms; 0: " << 1e3 * dec0);
+  CHECK(all30 == Approx(0.030).margin(0.0025));
+  CHECK(dec30 == Approx(0.030).margin(0.0025));
+  CHECK(dec0 == Approx(0.0).margin(0.0025));
+  CHECK(dec30 != all30);  // the decimation is in effect
 }
