@@ -107,6 +107,10 @@
 // 15 uT describe the unmodelled errors of real motion, not the sensors' white noise. Android's own constants
 // are given with each parameter.
 //
+// Code: the propagation, the Kalman update with reset, the zero-rate and the tilt (accelerometer) updates are
+// in plugins/shared/attitude/error_state_core.hpp, shared with plugins/robust; this file holds the gyro hold,
+// the accelerometer's gates, low-pass and noise, the magnetometer update and the initialisation.
+//
 // Robustness: P is symmetrised after every step and reset to P₀ (ATT_ST_RECOVERED) when it is not finite or
 // stops being positive definite (Cholesky test); a non-finite state is replaced by the one before the sample.
 // All matrices are Eigen fixed-size (no allocation in update()).

@@ -1,6 +1,7 @@
 // A robust multiplicative EKF for handheld devices (phones) and body-worn IMUs: plugins/mekf's error-state
 // filter (attitude + gyro bias, 6 error states; its header derives the propagation, Φ, the Farrenkopf Q and
-// the exact tilt residual, all reused here unchanged) with the measurement models changed where the
+// the exact tilt residual; the code of those steps, the Kalman update with reset and the zero-rate update is
+// shared with mekf in plugins/shared/attitude/error_state_core.hpp) with the measurement models changed where the
 // smartphone recordings (../shared/datasets/tyrex, Michel et al.) showed mekf to fail, and one parameter set
 // that also stays below VQF on the BROAD trials.
 //

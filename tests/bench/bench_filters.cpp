@@ -3,12 +3,11 @@
 //
 // Data: BROAD trial 01 (shared datasets, else the trial shipped in datasets/broad/), all 56,940 samples
 // per iteration. Report figures as ratios to direct/madgwick measured in the same run.
+#include <benchmark/benchmark.h>
+
 #include <attitude/hosting/filter_instance.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
 #include <attitude/io/broad.hpp>
-
-#include <benchmark/benchmark.h>
-
 #include <cstdlib>
 #include <filesystem>
 
@@ -23,7 +22,8 @@ using namespace attitude;
 
 const Recording &trial() {
   static const Recording r = [] {
-    std::string d = std::getenv("ATTITUDE_DATASETS") ? std::getenv("ATTITUDE_DATASETS") : ATTITUDE_TEST_DEFAULT_DATASETS;
+    std::string d =
+        std::getenv("ATTITUDE_DATASETS") ? std::getenv("ATTITUDE_DATASETS") : ATTITUDE_TEST_DEFAULT_DATASETS;
     std::string p = d + "/broad/mat/01_undisturbed_slow_rotation_A.mat";
     if (!fs::exists(p)) p = std::string(ATTITUDE_SOURCE_DIR) + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
     return read_broad(p);
@@ -58,14 +58,22 @@ void direct_madgwick(benchmark::State &state) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.samples.size()));
   state.counters["ns_per_update"] =
-      benchmark::Counter(static_cast<double>(r.samples.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(r.samples.size()),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(direct_madgwick)->Name("direct/madgwick")->Unit(benchmark::kMillisecond);
 
-FilterInstance make(const std::string &id) {
+// "<plugin>@<param>=<value>" sets one parameter (a variant measured beside the defaults).
+FilterInstance make(const std::string &spec) {
+  const auto at = spec.find('@');
+  const std::string id = spec.substr(0, at);
   const FilterEntry *e = registry().find(id);
   if (!e) throw std::runtime_error("plugin " + id + " not found");
   FilterInstance f(*e, ATT_FRAME_ENU, trial().rate_hz);
+  if (at != std::string::npos) {
+    const auto eq = spec.find('=', at);
+    f.set_param(spec.substr(at + 1, eq - at - 1), {std::stod(spec.substr(eq + 1))});
+  }
   if (id == "madgwick") {
     f.set_param("beta", {0.12});
     f.set_param("zeta", {0.0});
@@ -85,7 +93,8 @@ void abi_per_sample(benchmark::State &state, const std::string &id) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.samples.size()));
   state.counters["ns_per_update"] =
-      benchmark::Counter(static_cast<double>(r.samples.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(r.samples.size()),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void abi_batch(benchmark::State &state, const std::string &id) {
@@ -105,23 +114,34 @@ void abi_batch(benchmark::State &state, const std::string &id) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.samples.size()));
   state.counters["ns_per_update"] =
-      benchmark::Counter(static_cast<double>(r.samples.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(r.samples.size()),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 const int kRegistered = [] {
-  benchmark::RegisterBenchmark("abi/madgwick/per_sample", abi_per_sample, std::string("madgwick"))->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("abi/madgwick/per_sample", abi_per_sample, std::string("madgwick"))
+      ->Unit(benchmark::kMillisecond);
   // The Kalman filters for handheld devices, one update() per sample like madgwick above (ratios in
   // plugins/robust/README.md).
   for (const char *id : {"mekf", "vqf", "robust"})
     if (registry().find(id))
       benchmark::RegisterBenchmark((std::string("abi/") + id + "/per_sample").c_str(), abi_per_sample, std::string(id))
           ->Unit(benchmark::kMillisecond);
+  // robust with its latency estimator's windows decimated (mag_delay_every; README.md gives the accuracy).
+  if (registry().find("robust"))
+    for (const char *v : {"robust@mag_delay_every=0.01", "robust@mag_delay_every=0.02"})
+      benchmark::RegisterBenchmark((std::string("abi/") + v + "/per_sample").c_str(), abi_per_sample, std::string(v))
+          ->Unit(benchmark::kMillisecond);
   for (int block : {64, 1024, 8192})
-    benchmark::RegisterBenchmark("abi/madgwick/batch", abi_batch, std::string("madgwick"))->Arg(block)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark("abi/madgwick/batch", abi_batch, std::string("madgwick"))
+        ->Arg(block)
+        ->Unit(benchmark::kMillisecond);
   for (const auto &f : registry().filters()) {
     const std::string id = f.desc->id;
     if (id == "madgwick") continue;
-    benchmark::RegisterBenchmark(("abi/" + id + "/batch").c_str(), abi_batch, id)->Arg(4096)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("abi/" + id + "/batch").c_str(), abi_batch, id)
+        ->Arg(4096)
+        ->Unit(benchmark::kMillisecond);
   }
   return 0;
 }();
