@@ -288,13 +288,12 @@ class Mekf {
 
   // Everything that evolves (trivially copyable: the SDK saves and restores it). The estimate (q, b, P) first.
   struct State : esk::Estimate {
-    V3 m_ref;         // uT, ENU: reference field
-    double psi_ref;   // rad: heading of m_ref (atan2(east, north))
-    double g;         // m/s^2
-    V3 a_lp;          // m/s^2, ENU: low-passed specific force (acc_lowpass)
-    V3 last_gyro;     // rad/s: the last usable gyro reading
-    double rate;      // rad/s: |w - b| of the last propagation
-    double gyro_age;  // s since last_gyro
+    V3 m_ref;            // uT, ENU: reference field
+    double psi_ref;      // rad: heading of m_ref (atan2(east, north))
+    double g;            // m/s^2
+    V3 a_lp;             // m/s^2, ENU: low-passed specific force (acc_lowpass)
+    esk::GyroHold gyro;  // the last usable gyro reading
+    double rate;         // rad/s: |w - b| of the last propagation
     bool has_attitude;
     bool has_mag_ref;
     bool mag_ref_learning;  // m_ref is still the running mean of the first window
@@ -302,7 +301,6 @@ class Mekf {
     double mag_ref_n;       // samples in the running mean
     double rest_for;        // s the rest conditions have held
     bool has_gravity;
-    bool has_gyro;
     bool has_a_lp;
   } state{};
 
@@ -410,7 +408,7 @@ class Mekf {
     } else {
       return false;
     }
-    if (gyro_ok) remember_gyro(r.gyro);
+    if (gyro_ok) esk::remember(state.gyro, r.gyro);
     return true;
   }
 
@@ -427,22 +425,9 @@ class Mekf {
     state.has_attitude = true;
   }
 
-  void remember_gyro(const att_vec3 &w) {
-    state.last_gyro = pm::v3(w);
-    state.gyro_age = 0.0;
-    state.has_gyro = true;
-  }
-
   // Prediction (see the header): closed-form quaternion step, Φ and Farrenkopf Q.
   void predict(const Params &p, double dt, bool gyro_ok, const att_vec3 &gyro) {
-    V3 wm = state.b;  // ω̂ = 0 without a gyro reading
-    if (gyro_ok) {
-      remember_gyro(gyro);
-      wm = state.last_gyro;
-    } else if (state.has_gyro) {
-      state.gyro_age += dt;
-      if (state.gyro_age <= p.gyro_hold) wm = state.last_gyro;
-    }
+    const V3 wm = esk::measured_rate(state.gyro, state.b, dt, p.gyro_hold, gyro_ok, gyro);
     if (!(dt > 0.0)) return;
     const Vec3 w = ev(wm - state.b);
     state.rate = w.norm();

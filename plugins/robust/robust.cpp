@@ -304,8 +304,7 @@ class Robust {
   struct State : esk::Estimate {
     double g;                              // m/s^2
     V3 a_lp;                               // m/s^2, ENU: low-passed specific force
-    V3 last_gyro;                          // rad/s
-    double gyro_age;                       // s
+    esk::GyroHold gyro;                    // the last usable gyro reading
     double rate;                           // rad/s: |w - b| of the last propagation
     V3 w;                                  // rad/s, body: w - b of the last propagation
     double t;                              // s since the first attitude
@@ -325,7 +324,7 @@ class Robust {
     double clean_norm, clean_dip, clean_n;  // uT, rad: reference of the clean field, and its samples
     bool has_clean;
     robust_latency::Estimator lat;  // magnetometer latency estimator
-    bool has_attitude, has_gravity, has_gyro, has_a_lp, has_ref, disturbed;
+    bool has_attitude, has_gravity, has_a_lp, has_ref, disturbed;
   } state{};
 
   explicit Robust(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
@@ -478,7 +477,7 @@ class Robust {
     } else {
       return false;
     }
-    if (gyro_ok) remember_gyro(r.gyro);
+    if (gyro_ok) esk::remember(state.gyro, r.gyro);
     return true;
   }
 
@@ -495,22 +494,9 @@ class Robust {
     state.has_attitude = true;
   }
 
-  void remember_gyro(const att_vec3 &w) {
-    state.last_gyro = pm::v3(w);
-    state.gyro_age = 0.0;
-    state.has_gyro = true;
-  }
-
   // Prediction: closed-form quaternion step, Φ and Farrenkopf Q (as plugins/mekf).
   void predict(const Params &p, double dt, bool gyro_ok, const att_vec3 &gyro) {
-    V3 wm = state.b;
-    if (gyro_ok) {
-      remember_gyro(gyro);
-      wm = state.last_gyro;
-    } else if (state.has_gyro) {
-      state.gyro_age += dt;
-      if (state.gyro_age <= p.gyro_hold) wm = state.last_gyro;
-    }
+    const V3 wm = esk::measured_rate(state.gyro, state.b, dt, p.gyro_hold, gyro_ok, gyro);
     if (!(dt > 0.0)) return;
     const Vec3 w = ev(wm - state.b);
     state.rate = w.norm();

@@ -119,6 +119,32 @@ inline Mat3 gamma_integral(const Vec3 &w, double dt) {
   return dt * Mat3::Identity() + a * W + b * (W * W);
 }
 
+// The measured rate ω_m a step propagates with: this sample's reading when usable, else the last one for at
+// most `hold` seconds (a rate sensor's reading holds until its next one: multi-rate streams), else b̂ (ω̂ = 0).
+struct GyroHold {
+  V3 last;     // rad/s: the last usable reading
+  double age;  // s since it
+  bool has;
+};
+
+inline void remember(GyroHold &g, const att_vec3 &w) {
+  g.last = pm::v3(w);
+  g.age = 0.0;
+  g.has = true;
+}
+
+inline V3 measured_rate(GyroHold &g, const V3 &b, double dt, double hold, bool gyro_ok, const att_vec3 &gyro) {
+  V3 wm = b;
+  if (gyro_ok) {
+    remember(g, gyro);
+    wm = g.last;
+  } else if (g.has) {
+    g.age += dt;
+    if (g.age <= hold) wm = g.last;
+  }
+  return wm;
+}
+
 // One step with the bias-corrected rate w (rad/s, body) over dt > 0 s; sv = σ_v (rad/s/√Hz), su = σ_u
 // (rad/s²/√Hz). Returns the step's rotation vector w dt and its quaternion exp(w dt).
 struct Step {
