@@ -1,14 +1,15 @@
-// mekf and robust (plugins/mekf, plugins/robust, both built on plugins/sdk's error_state_core.hpp) pinned
-// bitwise: a 64-bit FNV-1a hash of every output (attitude, gyro bias, covariance, status and valid bits of every
-// sample) on deterministic input, recorded with the code as it was before the shared core and the cost work
-// (git 1988417). A refactoring or a speed-up that changes one bit of one output fails here; a change meant to
-// change results must say so and re-record the hashes (the failure message prints the new ones).
+// mekf and robust (plugins/mekf, plugins/robust, both built on plugins/shared/attitude/error_state_core.hpp)
+// pinned bitwise: a 64-bit FNV-1a hash of every output (attitude, gyro bias, covariance, status and valid bits
+// of every sample) on deterministic input, recorded with the code as it was before the shared core and the
+// cost work (git 1988417). A refactoring or a speed-up that changes one bit of one output fails here; a change
+// meant to change results must say so and re-record the hashes (the failure message prints the new ones).
 //
-// Inputs: a synthetic minute (attitude exactly known; rotation about changing axes, rests, noise, a gyro bias,
-// an external acceleration and a magnet near the device: every update of both filters runs, including the
-// zero-rate update, the heading clip, the disturbance gate and the magnetometer-latency estimator), in ENU,
-// in NED and in 6-axis mode, with the parameter variants that switch on the other code paths; and the BROAD
-// trial shipped in datasets/broad/ (57,000 samples of a real IMU at 286 Hz).
+// Inputs: a synthetic minute (rotation about changing axes, rests, noise, a gyro bias, an external
+// acceleration and a magnet near the device, so that the zero-rate update, the accelerometer's inflation and
+// the magnetometer's gates all take part), in ENU, in NED and in 6-axis mode, with parameter variants that
+// switch on other code paths (optimal gain, innovation gate, additive inflation; confirmation bins, dip gate,
+// fixed latency, rate inflation); and the BROAD trial shipped in datasets/broad/ (56,940 samples of a real
+// IMU at 286 Hz, where robust's latency estimator runs). The same hashes come from gcc -O3 and clang -O1.
 #include <attitude/core/synthetic.hpp>
 #include <attitude/io/broad.hpp>
 #include <catch2/catch.hpp>
