@@ -1,6 +1,7 @@
 // A robust multiplicative EKF for handheld devices (phones) and body-worn IMUs: plugins/mekf's error-state
 // filter (attitude + gyro bias, 6 error states; its header derives the propagation, Φ, the Farrenkopf Q and
-// the exact tilt residual, all reused here unchanged) with the measurement models changed where the
+// the exact tilt residual; the code of those steps, the Kalman update with reset and the zero-rate update is
+// shared with mekf in plugins/shared/attitude/error_state_core.hpp) with the measurement models changed where the
 // smartphone recordings (../shared/datasets/tyrex, Michel et al.) showed mekf to fail, and one parameter set
 // that also stays below VQF on the BROAD trials.
 //
@@ -51,15 +52,17 @@
 // across the phone users and across halves of the BROAD trials (README.md).
 //
 // Robustness (from mekf): accelerometer innovation beyond lost_sigma σ re-initialises (ATT_ST_RECOVERED); P is
-// symmetrised every step and reset when not positive definite; a non-finite state is replaced by the one
-// before the sample. Fixed-size Eigen only (no allocation in update()); the state (including the pending
-// bins and the propagation history) is trivially copyable, so the SDK's attitude.state/1 extension saves
-// and restores it bitwise.
+// symmetrised every step and reset when not positive definite; no step stores a non-finite state (a
+// correction or a low-passed specific force that is not finite is not applied; the filter starts again should
+// the bias or the heading sum overflow), so no copy of the state is kept per sample. Fixed-size Eigen only (no
+// allocation in update()); the state (including the pending bins and the propagation history) is trivially copyable, so
+// the SDK's attitude.state/1 extension saves and restores it bitwise.
 #define EIGEN_NO_MALLOC  // any heap allocation by Eigen in this file is a bug (asserted in debug builds)
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <attitude/error_state_core.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
@@ -69,15 +72,18 @@
 namespace {
 
 using namespace attitude;
+using esk::ev;
+using esk::kPi;
+using esk::Mat3;
+using esk::Mat6;
+using esk::pv;
+using esk::rotation;
+using esk::spd;
+using esk::Vec3;
+using esk::wrap_pi;
 using pm::Q;
 using pm::V3;
-using Vec2 = Eigen::Matrix<double, 2, 1>;
-using Vec3 = Eigen::Matrix<double, 3, 1>;
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat3 = Eigen::Matrix<double, 3, 3>;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kStandardGravity = 9.80665;  // m/s^2
 constexpr int kHistory = 64;                  // propagation steps kept for the magnetometer latency
 constexpr int kBins = 128;                    // pending (not yet confirmed) heading measurements
@@ -132,59 +138,14 @@ struct Params {
   double mag_delay_norm_tol;   // uT: windows whose |m| is farther from the reference are not used; 0 = no check
   double mag_delay_min_info;   // s: used windows before the estimate replaces mag_delay
   double mag_delay_offset;     // s: added to the estimate before it is used
+  double mag_delay_every;      // s: a usable window is evaluated at most this often; 0 = every sample
   double mag_clean_norm_tol;   // uT: clean field (bias learnt from the heading above bias_max_rate); 0 = off
   double mag_clean_dip_tol;    // rad: ... and dip within this of the clean reference
 };
 
-inline Vec3 ev(const V3 &v) {
-  return Vec3(v.x, v.y, v.z);
-}
-inline V3 pv(const Vec3 &v) {
-  return {v[0], v[1], v[2]};
-}
-inline Mat3 skew(const Vec3 &v) {
-  Mat3 m;
-  m << 0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0;
-  return m;
-}
-inline Mat3 rotation(const Q &q) {
-  Mat3 r;
-  r.col(0) = ev(pm::rotate(q, V3{1.0, 0.0, 0.0}));
-  r.col(1) = ev(pm::rotate(q, V3{0.0, 1.0, 0.0}));
-  r.col(2) = ev(pm::rotate(q, V3{0.0, 0.0, 1.0}));
-  return r;
-}
-inline double wrap_pi(double a) {
-  return std::remainder(a, 2.0 * kPi);
-}
 // 1 − e^(−dt/τ): the gain of a first-order low-pass over one step; 1 when τ = 0.
 inline double lowpass_gain(double dt, double tau) {
   return tau > 0.0 ? -std::expm1(-std::max(dt, 0.0) / tau) : 1.0;
-}
-
-// Γ = ∫₀^dt exp([w]× s) ds (see the header).
-inline Mat3 gamma_integral(const Vec3 &w, double dt) {
-  const double n = w.norm();
-  const double th = n * dt;
-  const Mat3 W = skew(w);
-  double a, b;  // Γ = dt I + a W + b W²
-  if (th < 1e-2) {
-    const double t2 = th * th;
-    a = dt * dt * (0.5 - t2 / 24.0);
-    b = dt * dt * dt * (1.0 / 6.0 - t2 / 120.0);
-  } else {
-    a = (1.0 - std::cos(th)) / (n * n);
-    b = (th - std::sin(th)) / (n * n * n);
-  }
-  return dt * Mat3::Identity() + a * W + b * (W * W);
-}
-
-inline bool spd(const Mat6 &P) {
-  if (!P.allFinite()) return false;
-  for (int i = 0; i < 6; ++i)
-    if (!(P(i, i) > 0.0)) return false;
-  const Eigen::LLT<Mat6> llt(P);
-  return llt.info() == Eigen::Success;
 }
 
 class Robust {
@@ -314,6 +275,10 @@ class Robust {
                      "added to the estimated latency before it is used (the result clamped to [0, 0.2] s): the "
                      "filter's best compensation is below the kinematic estimate (see the header)",
                      rt),
+        sdk::real<P>(48, "mag_delay_every", &P::mag_delay_every, 0.0, 0.0, 1.0, "s",
+                     "the latency estimator evaluates a usable window at most this often (weighted by the usable "
+                     "time since the last one); 0 = at every magnetometer sample",
+                     rt),
         sdk::real<P>(45, "mag_clean_norm_tol", &P::mag_clean_norm_tol, 2.0, 0.0, 1e3, "uT",
                      "a heading update whose field is within this of the clean reference's norm (and within "
                      "mag_clean_dip_tol of its dip; the reference learnt from such samples) also corrects the "
@@ -334,15 +299,12 @@ class Robust {
     bool clean;      // every measurement in it was in the clean field
   };
 
-  // Everything that evolves (trivially copyable: the SDK's state extension saves and restores it).
-  struct State {
-    Q q;                                   // q_enu_from_body, unit
-    V3 b;                                  // rad/s, body frame
-    std::array<double, 36> P;              // 6x6 error covariance [δθ_world; δb_body], column-major
+  // Everything that evolves (trivially copyable: the SDK's state extension saves and restores it). The
+  // estimate (q, b, P) first.
+  struct State : esk::Estimate {
     double g;                              // m/s^2
     V3 a_lp;                               // m/s^2, ENU: low-passed specific force
-    V3 last_gyro;                          // rad/s
-    double gyro_age;                       // s
+    esk::GyroHold gyro;                    // the last usable gyro reading
     double rate;                           // rad/s: |w - b| of the last propagation
     V3 w;                                  // rad/s, body: w - b of the last propagation
     double t;                              // s since the first attitude
@@ -354,6 +316,7 @@ class Robust {
     double clear_for;                      // s undisturbed since the last disturbance
     double heading_corr;                   // rad: sum of the heading corrections applied
     std::array<V3, kHistory> hist_r;       // body rotation vector of each propagation step
+    std::array<Q, kHistory> hist_q;        // its quaternion exp(r)
     std::array<double, kHistory> hist_dt;  // its duration
     int hist_head, hist_n;
     std::array<Bin, kBins> bins;
@@ -361,7 +324,7 @@ class Robust {
     double clean_norm, clean_dip, clean_n;  // uT, rad: reference of the clean field, and its samples
     bool has_clean;
     robust_latency::Estimator lat;  // magnetometer latency estimator
-    bool has_attitude, has_gravity, has_gyro, has_a_lp, has_ref, disturbed;
+    bool has_attitude, has_gravity, has_a_lp, has_ref, disturbed;
   } state{};
 
   explicit Robust(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
@@ -428,7 +391,6 @@ class Robust {
       return;
     }
 
-    const State before = state;
     const double dt = std::isfinite(s.dt) && s.dt > 0.0 ? s.dt : 0.0;
     state.t += dt;
     predict(p, dt, gyro_ok, r.gyro);
@@ -439,13 +401,8 @@ class Robust {
     freeze_bias_ = p.bias_max_rate > 0.0 && state.rate > p.bias_max_rate;
     if (p.zaru_noise > 0.0) update_rest(p, dt, gyro_ok, r.gyro, acc_ok, r.accel);
     const Outcome acc = acc_ok ? update_accel(p, pm::v3(r.accel), dt) : Outcome::kDone;
-    if (acc == Outcome::kLost) {
-      state.has_attitude = false;
-      state.has_a_lp = false;
-      state.rest_for = 0.0;
-      state.bin_n = 0;
-      state.hist_n = 0;
-      start_from(p, r, gyro_ok, acc_ok, mag_ok);
+    if (acc == Outcome::kLost) {  // a garbage rate integrated, say: start again from this sample
+      restart_from(p, r, gyro_ok, acc_ok, mag_ok);
       out.status |= ATT_ST_RECOVERED;
       write(p, out);
       return;
@@ -456,8 +413,13 @@ class Robust {
 
     Eigen::Map<Mat6> P(state.P.data());
     P = 0.5 * (P + P.transpose()).eval();
+    // Every step keeps these finite (the quaternion is renormalised, a non-finite correction or low-passed
+    // force is not applied); only an overflow of the bias or of the heading sum could end here: start again.
     if (!pm::finite(state.q) || !pm::finite(state.b) || !pm::finite(state.a_lp) || !std::isfinite(state.heading_corr)) {
-      state = before;
+      state.b = V3{};
+      state.a_lp = V3{};
+      state.heading_corr = 0.0;
+      restart_from(p, r, gyro_ok, acc_ok, mag_ok);
       out.status |= ATT_ST_RECOVERED;
     }
     state.q = pm::normalized(state.q);
@@ -469,7 +431,17 @@ class Robust {
   }
 
  private:
-  enum class Outcome { kDone, kRejected, kLost };
+  using Outcome = esk::Tilt;
+
+  // Starts again from this sample (TRIAD or the tilt); the reference field and gravity stay.
+  void restart_from(const Params &p, const att_sample &r, bool gyro_ok, bool acc_ok, bool mag_ok) {
+    state.has_attitude = false;
+    state.has_a_lp = false;
+    state.rest_for = 0.0;
+    state.bin_n = 0;
+    state.hist_n = 0;
+    start_from(p, r, gyro_ok, acc_ok, mag_ok);
+  }
 
   static robust_latency::Config latency_config(const Params &p) {
     robust_latency::Config c;
@@ -480,6 +452,7 @@ class Robust {
     c.min_rate = p.mag_delay_min_rate;
     c.norm_tol = p.mag_delay_norm_tol;
     c.min_info = p.mag_delay_min_info;
+    c.every = p.mag_delay_every;
     return c;
   }
 
@@ -504,16 +477,12 @@ class Robust {
     } else {
       return false;
     }
-    if (gyro_ok) remember_gyro(r.gyro);
+    if (gyro_ok) esk::remember(state.gyro, r.gyro);
     return true;
   }
 
   Mat6 initial_covariance(const Params &p, bool heading_unknown) const {
-    Mat6 P = Mat6::Zero();
-    const double sa = p.init_attitude_sigma * p.init_attitude_sigma;
-    const double sb = p.init_bias_sigma * p.init_bias_sigma;
-    P.diagonal() << sa, sa, heading_unknown ? kPi * kPi / 3.0 : sa, sb, sb, sb;
-    return P;
+    return esk::initial_covariance(p.init_attitude_sigma, p.init_bias_sigma, heading_unknown);
   }
 
   void start(const Params &p, const Q &q, bool heading_unknown) {
@@ -525,101 +494,63 @@ class Robust {
     state.has_attitude = true;
   }
 
-  void remember_gyro(const att_vec3 &w) {
-    state.last_gyro = pm::v3(w);
-    state.gyro_age = 0.0;
-    state.has_gyro = true;
-  }
-
   // Prediction: closed-form quaternion step, Φ and Farrenkopf Q (as plugins/mekf).
   void predict(const Params &p, double dt, bool gyro_ok, const att_vec3 &gyro) {
-    V3 wm = state.b;
-    if (gyro_ok) {
-      remember_gyro(gyro);
-      wm = state.last_gyro;
-    } else if (state.has_gyro) {
-      state.gyro_age += dt;
-      if (state.gyro_age <= p.gyro_hold) wm = state.last_gyro;
-    }
+    const V3 wm = esk::measured_rate(state.gyro, state.b, dt, p.gyro_hold, gyro_ok, gyro);
     if (!(dt > 0.0)) return;
     const Vec3 w = ev(wm - state.b);
     state.rate = w.norm();
     state.w = pv(w);
-    const Mat3 Rk = rotation(state.q);
-    const Mat3 Phi12 = -Rk * gamma_integral(w, dt);
-    const V3 step = dt * pv(w);
-    state.q = pm::normalized(state.q * pm::exp_rotvec(step));
+    const esk::Step step = esk::propagate(state, w, dt, p.gyro_noise, p.gyro_bias_rw);
     state.hist_head = (state.hist_head + 1) % kHistory;
-    state.hist_r[static_cast<std::size_t>(state.hist_head)] = step;
+    state.hist_r[static_cast<std::size_t>(state.hist_head)] = step.r;
+    state.hist_q[static_cast<std::size_t>(state.hist_head)] = step.q;
     state.hist_dt[static_cast<std::size_t>(state.hist_head)] = dt;
     state.hist_n = std::min(state.hist_n + 1, kHistory);
-
-    Eigen::Map<Mat6> P(state.P.data());
-    const double sv2 = p.gyro_noise * p.gyro_noise, su2 = p.gyro_bias_rw * p.gyro_bias_rw;
-    const Mat3 A = P.topLeftCorner<3, 3>(), B = P.topRightCorner<3, 3>(), C = P.bottomRightCorner<3, 3>();
-    const Mat3 PhiC = Phi12 * C;
-    const Mat3 A1 = A + Phi12 * B.transpose() + B * Phi12.transpose() + PhiC * Phi12.transpose() +
-                    (sv2 * dt + su2 * dt * dt * dt / 3.0) * Mat3::Identity();
-    const Mat3 B1 = B + PhiC + (0.5 * su2 * dt) * Phi12;
-    P.topLeftCorner<3, 3>() = A1;
-    P.topRightCorner<3, 3>() = B1;
-    P.bottomLeftCorner<3, 3>() = B1.transpose();
-    P.bottomRightCorner<3, 3>() = C + (su2 * dt) * Mat3::Identity();
   }
 
-  // Kalman update with M rows, optional gain mask, Joseph form and reset [M03].
+  // Kalman update with M rows, optional gain mask, Joseph form and reset [M03] (the shared core's); the
+  // heading corrections are summed (the pending bins are shifted by them) and the low-passed specific force,
+  // in the estimated world frame, turns with it.
   template <int M>
   bool kalman(const Eigen::Matrix<double, M, 6> &H, const Eigen::Matrix<double, M, 1> &z,
               const Eigen::Matrix<double, M, M> &R, const Mat6 *mask) {
-    Eigen::Map<Mat6> P(state.P.data());
-    const Eigen::Matrix<double, 6, M> PHt = P * H.transpose();
-    const Eigen::Matrix<double, M, M> S = H * PHt + R;
-    const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
-    if (llt.info() != Eigen::Success) return false;
-    Eigen::Matrix<double, 6, M> K = llt.solve(PHt.transpose()).transpose();
-    if (mask) K = (*mask) * K;
-    if (freeze_bias_) K.template bottomRows<3>().setZero();
-    const Vec6 dx = K * z;
-    const Mat6 IKH = Mat6::Identity() - K * H;
-    const Mat6 Pn = IKH * P * IKH.transpose() + K * R * K.transpose();
-    if (!dx.allFinite() || !Pn.allFinite()) return false;
-    P = Pn;
-    const Q dq = pm::exp_rotvec(pv(dx.head<3>()));
-    state.q = pm::normalized(dq * state.q);
-    state.b = state.b + pv(dx.tail<3>());
-    state.heading_corr += dx[2];
-    if (state.has_a_lp) state.a_lp = pm::rotate(dq, state.a_lp);  // it lives in the corrected world frame
+    esk::Correction c;
+    if (!esk::kalman_update<M>(state, H, z, R, mask, freeze_bias_, 0.0, c)) return false;
+    carry(c);
     return true;
   }
 
+  void carry(const esk::Correction &c) {
+    state.heading_corr += c.dx[2];
+    if (state.has_a_lp) state.a_lp = pm::rotate(c.dq, state.a_lp);
+  }
+
   void update_rest(const Params &p, double dt, bool gyro_ok, const att_vec3 &gyro, bool acc_ok, const att_vec3 &acc) {
-    if (!gyro_ok || !acc_ok) {
-      state.rest_for = 0.0;
-      return;
-    }
-    const double da = std::fabs(sdk::norm3(acc) - state.g);
-    if (!(sdk::norm3(gyro) < p.rest_rate) || !(da < p.rest_acc)) {
-      state.rest_for = 0.0;
-      return;
-    }
-    state.rest_for += dt;
-    if (state.rest_for < p.rest_time) return;
-    Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
-    H.rightCols<3>().setIdentity();
-    const Mat3 R = (p.zaru_noise * p.zaru_noise) * Mat3::Identity();
-    const Vec3 z = ev(pm::v3(gyro) - state.b);
-    kalman<3>(H, z, R, nullptr);
+    esk::Correction c;
+    if (esk::zero_rate_update(state, state.rest_for, {p.rest_rate, p.rest_acc, p.rest_time}, p.zaru_noise, state.g, dt,
+                              gyro_ok, gyro, acc_ok, acc, freeze_bias_, c))
+      carry(c);
   }
 
   Outcome update_accel(const Params &p, const V3 &a, double dt) {
     const double na = pm::norm(a);
     if (!std::isfinite(na) || na < p.acc_free_fall * state.g) return Outcome::kRejected;
     const V3 aw = pm::rotate(state.q, a);
+    if (!pm::finite(aw)) {  // an overflowing reading: not used, the low-pass starts again
+      state.has_a_lp = false;
+      return Outcome::kRejected;
+    }
     if (!state.has_a_lp) {
       state.a_lp = aw;
       state.has_a_lp = true;
     } else {
-      state.a_lp = state.a_lp + lowpass_gain(dt, p.acc_lowpass) * (aw - state.a_lp);
+      const V3 a_lp = state.a_lp + lowpass_gain(dt, p.acc_lowpass) * (aw - state.a_lp);
+      if (!pm::finite(a_lp)) {  // an overflowing reading: not used, the low-pass starts again
+        state.has_a_lp = false;
+        return Outcome::kRejected;
+      }
+      state.a_lp = a_lp;
     }
     const double nl = pm::norm(state.a_lp);
     if (!std::isfinite(nl) || !(nl > 0.0)) {
@@ -629,25 +560,10 @@ class Robust {
     const double s_norm = p.acc_noise * std::exp(p.acc_inflation * std::sqrt(std::fabs(nl - state.g))) / nl;
     const double sigma = std::hypot(s_norm, p.acc_rate_inflation * state.rate);
     if (!std::isfinite(sigma) || !(sigma > 0.0)) return Outcome::kRejected;
-    const V3 v = (1.0 / nl) * state.a_lp;
-    const double nxy = std::hypot(v.x, v.y);
-    Vec2 z;
-    if (nxy > 1e-12) {
-      const double k = std::atan2(nxy, v.z) / nxy;
-      z << k * v.y, -k * v.x;
-    } else {
-      z << (v.z < 0.0 ? kPi : 0.0), 0.0;
-    }
-    Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
-    H(0, 0) = 1.0;
-    H(1, 1) = 1.0;
-    const Eigen::Matrix2d R = (sigma * sigma) * Eigen::Matrix2d::Identity();
-    if (p.lost_sigma > 0.0) {
-      const Eigen::Map<const Mat6> P(state.P.data());
-      const Eigen::Matrix2d S = P.topLeftCorner<2, 2>() + R;
-      if (z.dot(S.ldlt().solve(z)) > p.lost_sigma * p.lost_sigma) return Outcome::kLost;
-    }
-    return kalman<2>(H, z, R, nullptr) ? Outcome::kDone : Outcome::kRejected;
+    esk::Correction c;
+    const Outcome o = esk::tilt_update(state, (1.0 / nl) * state.a_lp, sigma, p.lost_sigma, freeze_bias_, c);
+    if (o == Outcome::kDone) carry(c);
+    return o;
   }
 
   // The attitude of `delay` seconds ago as now estimated: the present one with the last steps undone.
@@ -658,7 +574,8 @@ class Robust {
       const auto k = static_cast<std::size_t>((state.hist_head - i + kHistory) % kHistory);
       const double d = state.hist_dt[k];
       const double f = d > left ? left / d : 1.0;
-      q = q * pm::exp_rotvec(-f * state.hist_r[k]);
+      // A whole step is undone by the conjugate of its quaternion (bitwise exp(−r): exp_rotvec is odd).
+      q = q * (f == 1.0 ? pm::conj(state.hist_q[k]) : pm::exp_rotvec(-f * state.hist_r[k]));
       left -= f * d;
     }
     return pm::normalized(q);

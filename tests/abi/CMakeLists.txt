@@ -50,6 +50,9 @@ target_link_libraries(attitude_abi_anchor PRIVATE attitude_abi)
 set_target_properties(attitude_abi_anchor PROPERTIES C_STANDARD 99 C_EXTENSIONS OFF C_VISIBILITY_PRESET hidden
   NO_SONAME ON LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_options(attitude_abi_anchor PRIVATE -g -Og -Wall -Wextra -Wpedantic -Werror)
+# Never from ccache: the gate reads the header paths in the anchor's debug information, and a cached object
+# compiled in another checkout (CCACHE_NOHASHDIR) would name that checkout's header.
+set_target_properties(attitude_abi_anchor PROPERTIES C_COMPILER_LAUNCHER "")
 find_program(ATTITUDE_BASH bash REQUIRED)
 # The baseline's debug information is gcc's: with another compiler check_abi.sh builds its anchor with cc.
 set(_abi_anchor_arg "")
