@@ -88,6 +88,12 @@ add_subdirectory(plugins)
 add_subdirectory(framework)
 add_subdirectory(host)
 
+# `attitude_program`: what a run needs and nothing else (the program and the project's plugins), for the
+# first run (tools/bootstrap.sh run) without the tests, benchmarks and fuzz targets.
+get_property(_attitude_program_plugins GLOBAL PROPERTY ATTITUDE_PROJECT_PLUGINS)
+add_custom_target(attitude_program)
+add_dependencies(attitude_program attitude ${_attitude_program_plugins})
+
 if(ATTITUDE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

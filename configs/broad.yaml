@@ -1,4 +1,4 @@
-# BROAD benchmark: three filters on the BROAD trials, scored as BROAD does (RMSE of the total, heading
+# BROAD benchmark: six filters on the BROAD trials, scored as BROAD does (RMSE of the total, heading
 # and inclination error over the movement phases, NaN ground truth skipped), in degrees.
 #
 #   attitude run configs/broad.yaml
@@ -18,7 +18,7 @@
 # found for the x-io form. To reproduce the published numbers, give the Madgwick `gradient_frame: nwu,
 # mag_reference_scale: half`. (Mahony's `mag_reference: measured` is that C code's re-measured reference.)
 experiment: broad
-description: Madgwick, Mahony and plain gyro integration on BROAD, at BROAD's trial-agnostic parameters.
+description: the project's filters (robust, vqf, mekf) against Madgwick, Mahony and plain gyro integration on BROAD.
 
 vars:
   DATASETS: {env: ATTITUDE_DATASETS, default: "${GRAPH_DIR}/../../shared/datasets"}
@@ -35,8 +35,16 @@ filters:
   - plugin: mahony
     params: {kp: 0.74, ki: 0.0012, mag_reference: measured}   # BROAD's TAGP for Mahony
   - plugin: gyro
+  # The project's filters at their defaults (plugins/robust/README.md; VQF as its paper; an MEKF).
+  - robust
+  - vqf
+  - mekf
 
 sinks:
+  # Columns: total = the RMSE of the whole attitude error angle; heading = of its part about the vertical
+  # (yaw); inclination = of its tilt part (roll/pitch), over the movement phases, in degrees; n = samples
+  # scored. The last row is each filter's mean over the trials.
   - type: metrics
     metrics: [total_rmse, heading_rmse, inclination_rmse]
     out: broad.csv
+  - {type: report}   # results/broad/report.html: the tables as charts

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One-stop set-up for a fresh Debian 12 machine (run as root, or with sudo available):
 #
-#   tools/bootstrap.sh run     install what is missing, build (Release), run configs/broad.yaml
+#   tools/bootstrap.sh run     install what is missing, build the program and plugins (Release), run configs/broad.yaml
 #   tools/bootstrap.sh test    install what is missing, then the tests on the real recordings in the Release
 #                              build (<BUILD_DIR>), every other test under AddressSanitizer +
 #                              UndefinedBehaviorSanitizer (one clang build, <BUILD_DIR>-asan), then every fuzz
@@ -106,7 +106,12 @@ fi
 
 echo "== [${SECONDS} s] configuring and building in $build"
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build" -j "$jobs"
+if [ "$mode" = run ]; then
+  # The program and the plugins only: the test suites, benchmarks and fuzz targets are for `test` and `quick`.
+  cmake --build "$build" -j "$jobs" --target attitude_program
+else
+  cmake --build "$build" -j "$jobs"
+fi
 
 if [ "$mode" = run ]; then
   echo "== [${SECONDS} s] running configs/broad.yaml"
