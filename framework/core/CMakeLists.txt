@@ -2,7 +2,9 @@
 # Headers: include/attitude/core/. It may use only the areas it links below (CMake enforces the direction:
 # a header of an area it does not link is not on its include path).
 add_library(attitude_core STATIC
+  src/edit_distance.cpp
   src/metrics.cpp
+  src/number_text.cpp
   src/path_nocase.cpp
   src/recording.cpp
   src/rotation.cpp

@@ -9,6 +9,7 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <attitude/core/number_text.hpp>
 #include <attitude/core/recording.hpp>
 #include <attitude/core/synthetic.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
@@ -35,11 +36,6 @@ struct Skip {
   throw Fail{why};
 }
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
 std::string quat_text(const att_quat &q) {
   char b[160];
   std::snprintf(b, sizeof b, "(%.17g, %.17g, %.17g, %.17g)", q.w, q.x, q.y, q.z);
@@ -362,13 +358,13 @@ std::string output_problem(const att_output &o, const att_sample &s, uint64_t ca
   if ((o.valid & ATT_O_ATTITUDE) && !unit_finite(o.q)) return "attitude " + quat_text(o.q) + " is not finite and unit";
   if (o.valid & ATT_O_COVARIANCE) {
     for (int k = 0; k < 9; ++k)
-      if (!std::isfinite(o.cov[k])) return "covariance element " + std::to_string(k) + " is " + num(o.cov[k]);
+      if (!std::isfinite(o.cov[k])) return "covariance element " + std::to_string(k) + " is " + format_number(o.cov[k]);
     for (int r = 0; r < 3; ++r) {
-      if (o.cov[4 * r] < 0) return "covariance diagonal " + num(o.cov[4 * r]) + " is negative";
+      if (o.cov[4 * r] < 0) return "covariance diagonal " + format_number(o.cov[4 * r]) + " is negative";
       for (int c = r + 1; c < 3; ++c) {
         const double a = o.cov[3 * r + c], b = o.cov[3 * c + r];
         if (std::fabs(a - b) > 1e-9 * std::max({1e-300, std::fabs(a), std::fabs(b), o.cov[0], o.cov[4], o.cov[8]}))
-          return "covariance is not symmetric (" + num(a) + " vs " + num(b) + ")";
+          return "covariance is not symmetric (" + format_number(a) + " vs " + format_number(b) + ")";
       }
     }
   }
@@ -547,7 +543,7 @@ bool same_values(const std::vector<double> &a, const std::vector<double> &b) {
 }
 std::string values_text(const std::vector<double> &v) {
   std::string s;
-  for (double x : v) s += (s.empty() ? "" : ", ") + num(x);
+  for (double x : v) s += (s.empty() ? "" : ", ") + format_number(x);
   return v.size() == 1 ? s : "[" + s + "]";
 }
 
@@ -626,8 +622,8 @@ std::string check_parameter_ranges(Ctx &c) {
       vals.back() = b;
       const att_result r = f.set(p.id, vals);
       if (r != ATT_E_OUT_OF_RANGE)
-        fail(std::string("'") + p.key + "' = " + values_text(vals) + " (range [" + num(p.min_value) + ", " +
-             num(p.max_value) + "], " + param_type_name(p.type) + ") returned " + code(r) +
+        fail(std::string("'") + p.key + "' = " + values_text(vals) + " (range [" + format_number(p.min_value) + ", " +
+             format_number(p.max_value) + "], " + param_type_name(p.type) + ") returned " + code(r) +
              ", expected ATT_E_OUT_OF_RANGE");
       if (f.error().empty()) fail(std::string("'") + p.key + "': refused with an empty last_error()");
       const std::vector<double> got = f.get(p);

@@ -1,5 +1,7 @@
+#include <attitude/core/edit_distance.hpp>
 #include <attitude/core/error.hpp>
 #include <attitude/core/metrics.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/io/text_reader.hpp>
 
@@ -53,35 +55,12 @@ const char *kind_name(const YAML::Node &n) {
   }
 }
 
-std::string closest(const std::string &key, const std::vector<std::string> &allowed) {
-  std::string best;
-  std::size_t best_d = 3;
-  for (const auto &a : allowed) {
-    std::vector<std::size_t> d(a.size() + 1);
-    for (std::size_t j = 0; j <= a.size(); ++j) d[j] = j;
-    for (std::size_t i = 1; i <= key.size(); ++i) {
-      std::size_t prev = d[0];
-      d[0] = i;
-      for (std::size_t j = 1; j <= a.size(); ++j) {
-        const std::size_t cur = d[j];
-        d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (key[i - 1] == a[j - 1] ? 0 : 1)});
-        prev = cur;
-      }
-    }
-    if (d[a.size()] < best_d) {
-      best_d = d[a.size()];
-      best = a;
-    }
-  }
-  return best;
-}
-
 // Reports keys of mapping `n` that are not in `allowed`.
 void check_keys(Ctx &c, const YAML::Node &n, const std::string &where, const std::vector<std::string> &allowed) {
   for (const auto &kv : n) {
     const std::string k = kv.first.Scalar();
     if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-      const std::string hint = closest(k, allowed);
+      const std::string hint = closest_name(k, allowed, 3);
       c.error(kv.first, where.empty() ? k : where + "." + k,
               "unknown key" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; expected one of: " +
                   join(allowed, ", "));
@@ -120,17 +99,10 @@ void get_string_list(Ctx &c, const YAML::Node &n, const std::string &field, std:
   }
 }
 
-bool parse_double(const std::string &s, double &v) {
-  if (s.empty()) return false;
-  char *end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(v);
-}
-
 bool get_double(Ctx &c, const YAML::Node &n, const std::string &field, double &out, double min, double max) {
   std::string s;
   double v = 0;
-  if (!n.IsScalar() || !parse_double(substitute(n.Scalar(), c.vars), v)) {
+  if (!n.IsScalar() || !parse_number(substitute(n.Scalar(), c.vars), v)) {
     c.error(n, field, "expected a finite number");
     return false;
   }
@@ -176,7 +148,7 @@ WrittenValue parse_value(Ctx &c, const YAML::Node &n, const std::string &field, 
       const YAML::Node v = n[names[i]];
       if (!v) {
         c.error(n, field, std::string("a range needs '") + names[i] + "'");
-      } else if (!v.IsScalar() || !parse_double(v.Scalar(), *slots[i])) {
+      } else if (!v.IsScalar() || !parse_number(v.Scalar(), *slots[i])) {
         c.error(v, field + "." + names[i], "expected a finite number");
       }
     }
@@ -658,7 +630,7 @@ std::string scalar_value(const att_param_desc &d, const std::string &s, double &
     else return "'" + s + "': expected true or false";
     return {};
   }
-  if (!parse_double(s, v)) return "'" + s + "': expected a finite number";
+  if (!parse_number(s, v)) return "'" + s + "': expected a finite number";
   if (d.type == ATT_PARAM_I64 && v != std::floor(v)) return "'" + s + "': expected an integer";
   if (v < d.min_value || v > d.max_value) {
     std::ostringstream o;
@@ -892,7 +864,7 @@ void resolve_graph(Graph &g, const PluginRegistry &registry) {
         if (ps.key == d.params[k].key) pd = &d.params[k];
       }
       if (!pd) {
-        const std::string hint = closest(ps.key, keys);
+        const std::string hint = closest_name(ps.key, keys, 3);
         problems.push_back(ps.pos.str() + ": " + pw + ": filter '" + d.id + "' has no parameter '" + ps.key + "'" +
                            (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
                            (keys.empty() ? "; it has no parameters" : "; expected one of: " + join(keys, ", ")));

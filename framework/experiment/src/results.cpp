@@ -1,4 +1,5 @@
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/results.hpp>
 #include <attitude/io/table_writer.hpp>
@@ -17,11 +18,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+// A number in run.json: non-finite values (no JSON number) are null.
+std::string json_number(double v) {
+  return std::isfinite(v) ? format_number(v) : "null";
 }
 
 const std::vector<std::pair<const char *, double Scores::*>> &score_fields() {
@@ -35,7 +34,7 @@ const std::vector<std::pair<const char *, double Scores::*>> &score_fields() {
 
 std::string scores_json(const Scores &s) {
   std::string o = "{\"n\": " + std::to_string(s.n);
-  for (const auto &[id, field] : score_fields()) o += ", \"" + std::string(id) + "\": " + num(s.*field);
+  for (const auto &[id, field] : score_fields()) o += ", \"" + std::string(id) + "\": " + json_number(s.*field);
   return o + "}";
 }
 
@@ -56,8 +55,9 @@ std::string job_json(const JobResult &j, const std::vector<std::string> *files) 
   for (std::size_t k = 0; k < j.param_labels.size(); ++k)
     o << (k ? ", " : "") << json_quote(j.param_labels[k].first) << ": " << json_quote(j.param_labels[k].second);
   o << "}, \"recording\": " << json_quote(j.recording) << ", \"recording_index\": " << j.recording_index
-    << ", \"ok\": " << (j.ok ? "true" : "false") << ", \"error\": " << json_quote(j.error) << ", \"seconds\": " << num(j.seconds)
-    << ", \"samples\": " << j.samples << ",\n     \"scores\": " << scores_json(j.scores)
+    << ", \"ok\": " << (j.ok ? "true" : "false") << ", \"error\": " << json_quote(j.error)
+    << ", \"seconds\": " << json_number(j.seconds) << ", \"samples\": " << j.samples
+    << ",\n     \"scores\": " << scores_json(j.scores)
     << ",\n     \"scores_offset_removed\": " << scores_json(j.scores_offset_removed);
   if (files) {
     o << ", \"files\": [";
@@ -359,7 +359,7 @@ std::string run_to_json(const RunSummary &s) {
     std::size_t k = 0;
     for (const auto &[key, v] : r.info) o << (k++ ? ", " : "") << json_quote(key) << ": " << json_quote(v);
     o << "}, \"stats\": {\"n\": " << r.stats.n;
-    for (const auto &st : recording_stat_catalog()) o << ", \"" << st.id << "\": " << num(r.stats.*(st.field));
+    for (const auto &st : recording_stat_catalog()) o << ", \"" << st.id << "\": " << json_number(r.stats.*(st.field));
     o << "}}";
   }
   o << "\n  ],\n  \"jobs\": [";

@@ -1,5 +1,8 @@
 #include <attitude/hosting/plugin_registry.hpp>
 
+#include <attitude/core/edit_distance.hpp>
+#include <attitude/core/number_text.hpp>
+
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -66,27 +69,6 @@ std::string exe_dir() {
   return ec ? std::string() : p.parent_path().string();
 }
 
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-int edit_distance(const std::string &a, const std::string &b) {
-  std::vector<int> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = static_cast<int>(j);
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    int prev = d[0];
-    d[0] = static_cast<int>(i);
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const int cur = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return d[b.size()];
-}
-
 }  // namespace
 
 std::string validate_filter_desc(const att_filter_desc *d) {
@@ -113,13 +95,16 @@ std::string validate_filter_desc(const att_filter_desc *d) {
     if (!valid_text(p.unit, 64)) return pw + ": unit: missing (use \"\" for dimensionless)";
     if (!valid_text(p.description)) return pw + ": description: missing";
     if (!std::isfinite(p.min_value) || !std::isfinite(p.max_value)) return pw + ": range is not finite";
-    if (p.min_value > p.max_value) return pw + ": min " + num(p.min_value) + " > max " + num(p.max_value);
+    if (p.min_value > p.max_value)
+      return pw + ": min " + format_number(p.min_value, 10) + " > max " + format_number(p.max_value, 10);
     if (!p.default_value) return pw + ": default_value: NULL";
     for (uint32_t k = 0; k < p.count; ++k) {
       const double v = p.default_value[k];
       if (!(v >= p.min_value && v <= p.max_value))
-        return pw + ": default " + num(v) + " outside [" + num(p.min_value) + ", " + num(p.max_value) + "]";
-      if (p.type != ATT_PARAM_F64 && v != std::floor(v)) return pw + ": default " + num(v) + " is not an integer";
+        return pw + ": default " + format_number(v, 10) + " outside [" + format_number(p.min_value, 10) + ", " +
+               format_number(p.max_value, 10) + "]";
+      if (p.type != ATT_PARAM_F64 && v != std::floor(v))
+        return pw + ": default " + format_number(v, 10) + " is not an integer";
     }
     if (p.type == ATT_PARAM_BOOL && (p.min_value < 0 || p.max_value > 1)) return pw + ": a bool's range must lie in [0, 1]";
     if (p.type == ATT_PARAM_ENUM) {
@@ -280,15 +265,9 @@ const FilterEntry *PluginRegistry::find(const std::string &id) const {
 }
 
 std::vector<std::string> PluginRegistry::suggestions(const std::string &id) const {
-  std::vector<std::pair<int, std::string>> scored;
-  for (const auto &f : filters_) {
-    const int d = edit_distance(id, f.desc->id);
-    if (d <= 3 || std::string(f.desc->id).find(id) != std::string::npos) scored.emplace_back(d, f.desc->id);
-  }
-  std::sort(scored.begin(), scored.end());
-  std::vector<std::string> out;
-  for (auto &s : scored) out.push_back(s.second);
-  return out;
+  std::vector<std::string> ids;
+  for (const auto &f : filters_) ids.emplace_back(f.desc->id);
+  return similar_names(id, ids);
 }
 
 std::string capability_names(uint64_t caps) {

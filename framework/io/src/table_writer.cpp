@@ -1,4 +1,5 @@
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/io/table_writer.hpp>
 
 #include <atomic>
@@ -97,9 +98,8 @@ std::string Table::to_json() const {
     return o + "\"";
   };
   auto cell = [&](const std::string &c) {
-    char *end = nullptr;
-    const double v = std::strtod(c.c_str(), &end);
-    return (!c.empty() && end == c.c_str() + c.size() && std::isfinite(v)) ? c : quote(c);
+    double v = 0;
+    return parse_number(c, v) ? c : quote(c);
   };
   std::string o = "{\"title\": " + quote(title) + ", \"columns\": [";
   for (std::size_t c = 0; c < columns.size(); ++c) o += (c ? ", " : "") + quote(columns[c]);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -50,13 +51,6 @@ std::vector<std::string> split(const std::string &line, char sep) {
     start = p + 1;
   }
   return out;
-}
-
-bool parse_number(const std::string &s, double &v) {
-  if (s.empty()) return false;
-  char *end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size();
 }
 
 std::string modification_time(const std::string &path) {
@@ -126,9 +120,9 @@ Series read_series(const std::string &path) {
       throw Error(path + ":" + std::to_string(line_no) + ": " + std::to_string(f.size()) + " fields, expected " +
                   std::to_string(header.size()));
     double t = 0, sc = 0;
-    if (!parse_number(f[0], t) || !std::isfinite(t))
+    if (!parse_number(f[0], t, NonFinite::accepted) || !std::isfinite(t))
       throw Error(path + ":" + std::to_string(line_no) + ": t: '" + f[0] + "' is not a finite number");
-    if (!parse_number(f[1], sc) || (sc != 0 && sc != 1))
+    if (!parse_number(f[1], sc, NonFinite::accepted) || (sc != 0 && sc != 1))
       throw Error(path + ":" + std::to_string(line_no) + ": scored: '" + f[1] + "' is not 0 or 1");
     if (!s.t.empty() && t < s.t.back())
       throw Error(path + ":" + std::to_string(line_no) + ": t goes backwards (" + f[0] + " after " +
@@ -137,7 +131,7 @@ Series read_series(const std::string &path) {
     s.scored.push_back(sc != 0 ? 1 : 0);
     for (std::size_t c = 2; c < f.size(); ++c) {
       double v = 0;
-      if (!parse_number(f[c], v))
+      if (!parse_number(f[c], v, NonFinite::accepted))
         throw Error(path + ":" + std::to_string(line_no) + ": " + header[c] + ": '" + f[c] + "' is not a number");
       s.values[c - 2].push_back(v);
     }

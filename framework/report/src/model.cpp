@@ -2,6 +2,7 @@
 // and which are numbers, how rows group, the units of the columns, and the best cells.
 #include <algorithm>
 #include <attitude/core/metrics.hpp>
+#include <attitude/core/number_text.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -34,9 +35,8 @@ CellValue parse_cell(const std::string &s) {
     c.partial = true;
   }
   if (v.empty()) return c;
-  char *end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  if (end != v.c_str() + v.size() || !std::isfinite(x)) return c;
+  double x = 0;
+  if (!parse_number(v, x)) return c;
   c.has = true;
   c.value = x;
   return c;

@@ -105,7 +105,7 @@ AccCalibration fit_accelerometer(const std::vector<Vec3> &means, const AccCalibr
     throw Error("accelerometer calibration: " + std::to_string(means.size()) + " static orientations, at least " +
                 std::to_string(need) + " needed for the 9 parameters");
   if (!(o.gravity > 0.0) || !std::isfinite(o.gravity))
-    throw Error("accelerometer calibration: gravity must be positive and finite, got " + num(o.gravity));
+    throw Error("accelerometer calibration: gravity must be positive and finite, got " + format_number(o.gravity, 6));
   double nu = 0.0;
   for (std::size_t k = 0; k < means.size(); ++k) {
     if (!means[k].allFinite()) throw Error("accelerometer calibration: static mean " + std::to_string(k) + " is not finite");
@@ -171,8 +171,9 @@ AccCalibration fit_accelerometer(const std::vector<Vec3> &means, const AccCalibr
   out.rcond = sv(0) > 0.0 ? sv(sv.size() - 1) / sv(0) : 0.0;
   if (!(out.rcond >= kMinRcond))
     throw Error("accelerometer calibration: the " + std::to_string(means.size()) +
-                " static orientations do not determine the 9 parameters (Jacobian rcond " + num(out.rcond, 3) +
-                " < " + num(kMinRcond, 3) + "): hold the phone still in more, and more different, orientations");
+                " static orientations do not determine the 9 parameters (Jacobian rcond " +
+                format_number(out.rcond, 3) + " < " + format_number(kMinRcond, 3) +
+                "): hold the phone still in more, and more different, orientations");
 
   // (3)
   out.calibration.M = (o.gravity / nu) * sym_from(p);
@@ -194,9 +195,9 @@ AccCalibration calibrate_accelerometer(const Vec3Stream &raw, const AccCalibrati
   const std::size_t need = std::max<std::size_t>(9, o.min_segments);
   if (segments.size() < need)
     throw Error(name + ": " + std::to_string(segments.size()) + " static segments found (| |a| - moving average over " +
-                num(o.detection.window_s) + " s | < " + num(o.detection.threshold) + " for more than " +
-                num(o.detection.min_duration_s) + " s), at least " + std::to_string(need) +
-                " needed: hold the phone still in more orientations");
+                format_number(o.detection.window_s, 6) + " s | < " + format_number(o.detection.threshold, 6) +
+                " for more than " + format_number(o.detection.min_duration_s, 6) + " s), at least " +
+                std::to_string(need) + " needed: hold the phone still in more orientations");
   std::vector<Vec3> means;
   for (const SampleRange &s : segments) {
     Vec3 sum = Vec3::Zero();

@@ -2,23 +2,17 @@
 #include "calibration_internal.hpp"
 
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/sensors/calibration.hpp>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 namespace attitude {
 
 namespace calibration_detail {
 
 std::string stream_name(const Vec3Stream &s, const char *fallback) { return s.name.empty() ? fallback : s.name; }
-
-std::string num(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
 
 void check_stream(const Vec3Stream &s, const char *fallback_name, std::size_t min_samples, bool increasing) {
   const std::string name = stream_name(s, fallback_name);
@@ -29,13 +23,14 @@ void check_stream(const Vec3Stream &s, const char *fallback_name, std::size_t mi
                 " needed");
   for (std::size_t i = 0; i < s.size(); ++i) {
     if (!std::isfinite(s.t[i]))
-      throw Error(name + ": sample " + std::to_string(i) + ": non-finite time " + num(s.t[i]));
+      throw Error(name + ": sample " + std::to_string(i) + ": non-finite time " + format_number(s.t[i], 6));
     if (!s.v[i].allFinite())
-      throw Error(name + ": sample " + std::to_string(i) + " (t = " + num(s.t[i], 10) + " s): non-finite value [" +
-                  num(s.v[i].x()) + ", " + num(s.v[i].y()) + ", " + num(s.v[i].z()) + "]");
+      throw Error(name + ": sample " + std::to_string(i) + " (t = " + format_number(s.t[i], 10) +
+                  " s): non-finite value [" + format_number(s.v[i].x(), 6) + ", " + format_number(s.v[i].y(), 6) +
+                  ", " + format_number(s.v[i].z(), 6) + "]");
     if (increasing && i > 0 && !(s.t[i] > s.t[i - 1]))
-      throw Error(name + ": sample " + std::to_string(i) + ": time " + num(s.t[i], 12) +
-                  " s does not increase (previous " + num(s.t[i - 1], 12) + " s)");
+      throw Error(name + ": sample " + std::to_string(i) + ": time " + format_number(s.t[i], 12) +
+                  " s does not increase (previous " + format_number(s.t[i - 1], 12) + " s)");
   }
 }
 

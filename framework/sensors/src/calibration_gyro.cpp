@@ -56,8 +56,8 @@ GyroCalibration calibrate_gyroscope(const Vec3Stream &raw, const GyroStaticOptio
   GyroCalibration out;
   out.segments = detect_static_gyroscope(raw, o);
   if (out.segments.empty())
-    throw Error(name + ": no static segment (moving average of |w| over " + num(o.window_s) + " s below " +
-                num(o.threshold) + " rad/s for at least " + num(o.min_duration_s) + " s)");
+    throw Error(name + ": no static segment (moving average of |w| over " + format_number(o.window_s, 6) + " s below " +
+                format_number(o.threshold, 6) + " rad/s for at least " + format_number(o.min_duration_s, 6) + " s)");
   Vec3 sum = Vec3::Zero();
   for (const SampleRange &s : out.segments) {
     for (std::size_t i = s.begin; i < s.end; ++i) sum += raw.v[i];

@@ -1,8 +1,8 @@
 // Helpers shared by the calibration sources (not installed).
 #pragma once
 
+#include <attitude/core/number_text.hpp>
 #include <attitude/core/stream.hpp>
-
 #include <cstddef>
 #include <string>
 
@@ -17,8 +17,5 @@ void check_stream(const Vec3Stream &s, const char *fallback_name, std::size_t mi
 
 // Mean sample spacing: the mean of the successive differences (MATLAB mean(diff(t))).
 double mean_dt(const Vec3Stream &s);
-
-// "%.*g" formatting for messages.
-std::string num(double v, int digits = 6);
 
 }  // namespace attitude::calibration_detail

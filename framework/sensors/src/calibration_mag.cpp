@@ -80,8 +80,10 @@ MagCalibration calibrate_magnetometer(const Vec3Stream &raw, const MagCalibratio
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(D, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd sv = svd.singularValues();
   if (!(sv(8) > kMinSingularRatio * sv(0)))
-    throw Error(name + ": degenerate samples for an ellipsoid fit (coplanar or too few distinct directions): "
-                "design-matrix singular-value ratio " + num(sv(8) / sv(0), 3) + " < " + num(kMinSingularRatio, 3));
+    throw Error(name +
+                ": degenerate samples for an ellipsoid fit (coplanar or too few distinct directions): "
+                "design-matrix singular-value ratio " +
+                format_number(sv(8) / sv(0), 3) + " < " + format_number(kMinSingularRatio, 3));
   const Eigen::VectorXd p = svd.solve(Eigen::VectorXd::Ones(static_cast<Eigen::Index>(n)));
 
   Mat3 S;  // in u coordinates
@@ -95,15 +97,16 @@ MagCalibration calibrate_magnetometer(const Vec3Stream &raw, const MagCalibratio
   const double ls_max = ls.cwiseAbs().maxCoeff();
   if (!(ls.cwiseAbs().minCoeff() > 1e-12 * ls_max))
     throw Error(name + ": the fitted quadric is not an ellipsoid (singular quadratic part, eigenvalues " +
-                num(ls(0)) + ", " + num(ls(1)) + ", " + num(ls(2)) + ")");
+                format_number(ls(0), 6) + ", " + format_number(ls(1), 6) + ", " + format_number(ls(2), 6) + ")");
   const Vec3 b_u = -(eig_s.eigenvectors() * ls.cwiseInverse().asDiagonal() * eig_s.eigenvectors().transpose()) * g;
   const double k = 1.0 - g.dot(b_u);
   // (4) shape.
   const Eigen::SelfAdjointEigenSolver<Mat3> eig_q(S / k);
   const Vec3 lq = eig_q.eigenvalues();  // ascending: radii descending
   if (!(k != 0.0) || !lq.allFinite() || !(lq(0) > 0.0))
-    throw Error(name + ": the fitted quadric is not an ellipsoid (eigenvalues of S/k: " + num(lq(0)) + ", " +
-                num(lq(1)) + ", " + num(lq(2)) + "; an ellipsoid needs all > 0): the samples do not cover "
+    throw Error(name + ": the fitted quadric is not an ellipsoid (eigenvalues of S/k: " + format_number(lq(0), 6) +
+                ", " + format_number(lq(1), 6) + ", " + format_number(lq(2), 6) +
+                "; an ellipsoid needs all > 0): the samples do not cover "
                 "enough directions, or are not from a rotating magnetometer");
   const Vec3 r_u = lq.cwiseSqrt().cwiseInverse();
 

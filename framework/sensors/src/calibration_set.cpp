@@ -66,13 +66,9 @@ const SensorCalibration &sensor(const CalibrationSet &s, int i) {
   return i == 0 ? s.accelerometer : i == 1 ? s.gyroscope : s.magnetometer;
 }
 
-std::string g17(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+std::string vec_yaml(const Vec3 &v) {
+  return "[" + format_number(v.x()) + ", " + format_number(v.y()) + ", " + format_number(v.z()) + "]";
 }
-
-std::string vec_yaml(const Vec3 &v) { return "[" + g17(v.x()) + ", " + g17(v.y()) + ", " + g17(v.z()) + "]"; }
 
 struct Reader {
   std::string source;

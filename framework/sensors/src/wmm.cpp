@@ -1,5 +1,6 @@
 // The World Magnetic Model: coefficient files and the field (see wmm.hpp for the source and conventions).
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/io/text_reader.hpp>
 #include <attitude/sensors/wmm.hpp>
 
@@ -32,16 +33,9 @@ std::vector<std::string> split_ws(const std::string &line) {
   return out;
 }
 
-bool parse_double(const std::string &s, double &v) {
-  if (s.empty()) return false;
-  char *end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(v);
-}
-
 bool parse_int(const std::string &s, int &v) {
   double d = 0;
-  if (!parse_double(s, d) || d != std::floor(d) || std::fabs(d) > 1e6) return false;
+  if (!parse_number(s, d) || d != std::floor(d) || std::fabs(d) > 1e6) return false;
   v = static_cast<int>(d);
   return true;
 }
@@ -75,7 +69,7 @@ WmmModel parse_wmm_cof(const std::string &text, const std::string &name) {
     if (f.empty()) continue;
     if (!have_header) {
       // "    2015.0            WMM-2015        12/15/2014"
-      if (f.size() < 2 || f.size() > 3 || !parse_double(f[0], m.epoch))
+      if (f.size() < 2 || f.size() > 3 || !parse_number(f[0], m.epoch))
         fail("expected the header 'epoch model-name [release-date]', got '" + line.substr(0, 60) + "'");
       if (m.epoch < 1900.0 || m.epoch > 2200.0) fail("epoch " + f[0] + " is not a plausible decimal year");
       m.name = f[1];
@@ -95,7 +89,7 @@ WmmModel parse_wmm_cof(const std::string &text, const std::string &name) {
       fail("degree " + f[0] + " and order " + f[1] + " out of range (1 <= n <= 100, 0 <= m <= n)");
     double *vals[4] = {&r.g, &r.h, &r.gd, &r.hd};
     for (int k = 0; k < 4; ++k)
-      if (!parse_double(f[static_cast<std::size_t>(2 + k)], *vals[k]))
+      if (!parse_number(f[static_cast<std::size_t>(2 + k)], *vals[k]))
         fail("field " + std::to_string(3 + k) + ": '" + f[static_cast<std::size_t>(2 + k)].substr(0, 30) + "' is not a number");
     rows.push_back(r);
   }

@@ -1,9 +1,9 @@
 // The smartphone benchmark's manifest and the trial loader (see tyrex.hpp).
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/core/path_nocase.hpp>
 #include <attitude/io/text_reader.hpp>
 #include <attitude/smartphone/readers.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -31,13 +31,6 @@ std::vector<std::string> split(const std::string &s, char d) {
   return out;
 }
 
-bool to_double(const std::string &s, double &v) {
-  if (s.empty()) return false;
-  char *end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return *end == '\0' && std::isfinite(v);
-}
-
 }  // namespace
 
 std::vector<TimeInterval> parse_time_intervals(const std::string &text, const std::string &where) {
@@ -47,8 +40,8 @@ std::vector<TimeInterval> parse_time_intervals(const std::string &text, const st
     // "start-end"; both non-negative, so the separator is the first '-' after the first character.
     const std::size_t dash = part.find('-', 1);
     TimeInterval iv;
-    if (part.empty() || dash == std::string::npos || !to_double(trim(part.substr(0, dash)), iv.start) ||
-        !to_double(trim(part.substr(dash + 1)), iv.end))
+    if (part.empty() || dash == std::string::npos || !parse_number(trim(part.substr(0, dash)), iv.start) ||
+        !parse_number(trim(part.substr(dash + 1)), iv.end))
       throw Error(where + ": interval '" + part + "' is not 'start-end' (seconds)");
     if (iv.end < iv.start) throw Error(where + ": interval '" + part + "' ends before it starts");
     out.push_back(iv);

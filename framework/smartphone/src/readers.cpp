@@ -1,10 +1,10 @@
 // Readers of the smartphone benchmark's phone recording folders (see tyrex.hpp for the formats).
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/core/path_nocase.hpp>
 #include <attitude/io/text_reader.hpp>
 #include <attitude/sensors/align.hpp>
 #include <attitude/smartphone/readers.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -232,12 +232,8 @@ PhoneRecording read_ios_recording(const std::string &folder, const PhoneReadOpti
   fill_properties(r, desc);
   const auto bt = r.properties.find("Time.BootTime");
   if (bt == r.properties.end()) throw Error(desc + ": no BootTime in section [Time]");
-  {
-    char *end = nullptr;
-    r.boot_time_s = std::strtod(bt->second.c_str(), &end);
-    if (bt->second.empty() || *end != '\0' || !std::isfinite(r.boot_time_s))
-      throw Error(desc + ": [Time] BootTime '" + bt->second + "' is not a number");
-  }
+  if (!parse_number(bt->second, r.boot_time_s))
+    throw Error(desc + ": [Time] BootTime '" + bt->second + "' is not a number");
   const double t0 = r.boot_time_s;
 
   const TimedTable acc = table("accelerometer.txt", 4);
