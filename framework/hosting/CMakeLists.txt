@@ -5,6 +5,7 @@ add_library(attitude_hosting STATIC
   src/filter_instance.cpp
   src/gate.cpp
   src/isolate.cpp
+  src/param_text.cpp
   src/plugin_registry.cpp
 )
 target_include_directories(attitude_hosting PUBLIC

@@ -11,8 +11,10 @@
 // failed); 2 bad usage or a bad graph (nothing was run); 130 interrupted (SIGINT/SIGTERM: the finished jobs
 // are in run.json, `--resume` finishes the run).
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/results.hpp>
+#include <attitude/hosting/param_text.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
 #include <attitude/io/table_writer.hpp>
 #include <attitude/report/report.hpp>
@@ -26,7 +28,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <sstream>
 
 #include <unistd.h>
 
@@ -58,21 +59,6 @@ PluginRegistry scan(const std::vector<std::string> &extra) {
 
 void print_problems(const PluginRegistry &reg) {
   for (const auto &p : reg.problems()) std::fprintf(stderr, "warning: plugin rejected: %s\n", p.message.c_str());
-}
-
-std::string value_text(const att_param_desc &p, double v) {
-  std::ostringstream o;
-  o.precision(10);
-  if (p.type == ATT_PARAM_ENUM && p.enum_labels) {
-    std::size_t i = 0;
-    while (p.enum_labels[i] && static_cast<double>(i) < v) ++i;
-    o << (p.enum_labels[i] ? p.enum_labels[i] : "?");
-  } else if (p.type == ATT_PARAM_BOOL) {
-    o << (v != 0 ? "true" : "false");
-  } else {
-    o << v;
-  }
-  return o.str();
 }
 
 int cmd_plugins(const std::vector<std::string> &paths) {
@@ -118,14 +104,9 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
     } else if (p.type == ATT_PARAM_BOOL) {
       range = "true|false";
     } else {
-      std::ostringstream o;
-      o.precision(10);
-      o << "[" << p.min_value << ", " << p.max_value << "]";
-      range = o.str();
+      range = "[" + format_number(p.min_value, 10) + ", " + format_number(p.max_value, 10) + "]";
     }
-    std::string def;
-    for (uint32_t k = 0; k < p.count; ++k) def += (k ? "," : "") + value_text(p, p.default_value[k]);
-    if (p.count > 1) def = "[" + def + "]";
+    const std::string def = param_values_text(p, std::vector<double>(p.default_value, p.default_value + p.count));
     std::string flags = (p.flags & ATT_PF_RUNTIME) ? "runtime" : "";
     if (p.flags & ATT_PF_READONLY) flags += flags.empty() ? "read-only" : ",read-only";
     t.rows.push_back({p.key, type, *p.unit ? p.unit : "-", range, def, flags, p.description});

@@ -95,7 +95,7 @@ filters:
   for (const auto &s : q) all += s + "\n";
   INFO(all);
   REQUIRE(q.size() == 5);
-  CHECK_THAT(q[0], Contains("g.yaml:6:") && Contains("filters[0].params.beta (madgwick): 30 outside [0, 10] rad/s"));
+  CHECK_THAT(q[0], Contains("g.yaml:6:") && Contains("filters[0].params.beta (madgwick): 30 is outside [0, 10] rad/s"));
   CHECK_THAT(q[1], Contains("g.yaml:7:") && Contains("no plugin provides filter 'madgwik' (did you mean 'madgwick'?)"));
   CHECK_THAT(q[2], Contains("g.yaml:9:") && Contains("params.kp (mahony): 'fast': expected a finite number"));
   CHECK_THAT(q[3], Contains("g.yaml:9:") && Contains("has no parameter 'k_i' (did you mean 'ki'?)"));

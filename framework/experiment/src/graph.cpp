@@ -3,6 +3,7 @@
 #include <attitude/core/metrics.hpp>
 #include <attitude/core/number_text.hpp>
 #include <attitude/experiment/graph.hpp>
+#include <attitude/hosting/param_text.hpp>
 #include <attitude/io/text_reader.hpp>
 
 #include <yaml-cpp/yaml.h>
@@ -610,51 +611,6 @@ Graph parse_root(Ctx &c, const YAML::Node &root, const std::string &dir) {
   return g;
 }
 
-// Converts one scalar to a parameter value of descriptor d; "" on success, else the reason.
-std::string scalar_value(const att_param_desc &d, const std::string &s, double &v) {
-  if (d.type == ATT_PARAM_ENUM) {
-    for (std::size_t k = 0; d.enum_labels && d.enum_labels[k]; ++k)
-      if (s == d.enum_labels[k]) {
-        v = static_cast<double>(k);
-        return {};
-      }
-    std::string labels;
-    for (std::size_t k = 0; d.enum_labels && d.enum_labels[k]; ++k) labels += (k ? ", " : "") + std::string(d.enum_labels[k]);
-    return "'" + s + "' is not one of: " + labels;
-  }
-  if (d.type == ATT_PARAM_BOOL) {
-    std::string l = s;
-    std::transform(l.begin(), l.end(), l.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-    if (l == "true" || l == "yes" || l == "on" || l == "1") v = 1.0;
-    else if (l == "false" || l == "no" || l == "off" || l == "0") v = 0.0;
-    else return "'" + s + "': expected true or false";
-    return {};
-  }
-  if (!parse_number(s, v)) return "'" + s + "': expected a finite number";
-  if (d.type == ATT_PARAM_I64 && v != std::floor(v)) return "'" + s + "': expected an integer";
-  if (v < d.min_value || v > d.max_value) {
-    std::ostringstream o;
-    o.precision(12);
-    o << s << " outside [" << d.min_value << ", " << d.max_value << "]" << (*d.unit ? std::string(" ") + d.unit : "");
-    return o.str();
-  }
-  return {};
-}
-
-std::string label_of(const att_param_desc &d, const std::vector<double> &v) {
-  std::ostringstream o;
-  o.precision(10);
-  if (v.size() > 1) o << "[";
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i) o << ",";
-    if (d.type == ATT_PARAM_ENUM) o << d.enum_labels[static_cast<std::size_t>(v[i])];
-    else if (d.type == ATT_PARAM_BOOL) o << (v[i] != 0 ? "true" : "false");
-    else o << v[i];
-  }
-  if (v.size() > 1) o << "]";
-  return o.str();
-}
-
 void resolve_param(std::vector<std::string> &problems, const std::string &where, const att_param_desc &d, ParamSpec &ps) {
   auto bad = [&](const SourcePos &pos, const std::string &msg) { problems.push_back(pos.str() + ": " + where + ": " + msg); };
   auto one = [&](const WrittenValue &w, std::vector<double> &out) -> bool {
@@ -664,7 +620,7 @@ void resolve_param(std::vector<std::string> &problems, const std::string &where,
         return false;
       }
       double v = 0;
-      const std::string why = scalar_value(d, w.scalar, v);
+      const std::string why = param_value_from_text(d, w.scalar, v);
       if (!why.empty()) {
         bad(w.pos, why);
         return false;
@@ -679,7 +635,8 @@ void resolve_param(std::vector<std::string> &problems, const std::string &where,
     out.clear();
     for (const auto &it : w.items) {
       double v = 0;
-      const std::string why = it.kind == WrittenValue::kScalar ? scalar_value(d, it.scalar, v) : "expected a value";
+      const std::string why =
+          it.kind == WrittenValue::kScalar ? param_value_from_text(d, it.scalar, v) : "expected a value";
       if (!why.empty()) {
         bad(it.pos, why);
         return false;
@@ -699,12 +656,9 @@ void resolve_param(std::vector<std::string> &problems, const std::string &where,
     const auto n = static_cast<std::size_t>(std::floor((w.to - w.from) / w.step + 1e-9)) + 1;
     for (std::size_t k = 0; k < n; ++k) {
       const double x = w.from + static_cast<double>(k) * w.step;
-      std::ostringstream o;
-      o.precision(12);
-      o << x;
       WrittenValue s;
       s.pos = w.pos;
-      s.scalar = o.str();
+      s.scalar = format_number(x, 12);
       if (!one(s, v)) return;
       ps.alternatives.push_back(v);
     }
@@ -723,7 +677,7 @@ void resolve_param(std::vector<std::string> &problems, const std::string &where,
     ps.alternatives.push_back(v);
   }
   ps.labels.clear();
-  for (const auto &a : ps.alternatives) ps.labels.push_back(label_of(d, a));
+  for (const auto &a : ps.alternatives) ps.labels.push_back(param_values_text(d, a));
 }
 
 }  // namespace
