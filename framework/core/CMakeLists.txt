@@ -1,4 +1,5 @@
-# attitude_core: recordings, rotations, errors, metrics, synthetic data, case-insensitive paths.
+# attitude_core: recordings, rotations, errors, metrics, synthetic data, case-insensitive paths, numbers as
+# text, the edit distance of "did you mean".
 # Headers: include/attitude/core/. It may use only the areas it links below (CMake enforces the direction:
 # a header of an area it does not link is not on its include path).
 add_library(attitude_core STATIC

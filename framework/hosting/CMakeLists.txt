@@ -1,4 +1,5 @@
-# attitude_hosting: plugins: registry and loading, owned instances, the magnetometer gate, child-process isolation.
+# attitude_hosting: plugins: registry and loading, owned instances, parameter text, the magnetometer gate,
+# child-process isolation.
 # Headers: include/attitude/hosting/. It may use only the areas it links below (CMake enforces the direction:
 # a header of an area it does not link is not on its include path).
 add_library(attitude_hosting STATIC

@@ -7,7 +7,7 @@ add_dependencies(host_api_tests test_plugins_all)
 
 set(_host_tests library_info open_file_and_list open_search_default open_search_folders open_file_errors
     null_handles create_errors params order_of_calls push_forms_agree init outputs_and_flags push_n_errors
-    plugin_errors threads)
+    plugin_errors hostile_plugins threads)
 foreach(t ${_host_tests})
   add_test(NAME "host: ${t}" COMMAND host_api_tests ${t} ${ATTITUDE_PLUGIN_BUILD_DIR} ${ATTITUDE_TEST_PLUGIN_DIR})
   # The default search must work with no environment at all.

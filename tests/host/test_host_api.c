@@ -303,8 +303,8 @@ static void test_params(void) {
   CHECK_RC(atth_filter_set(f, "gain", 0.25), ATT_OK, NULL);
   CHECK_RC(atth_filter_set(f, "gain", 2.0), ATT_E_OUT_OF_RANGE, "outside [0, 1]");
   CHECK_RC(atth_filter_set(f, "gain", NAN), ATT_E_OUT_OF_RANGE, "not finite");
-  CHECK_RC(atth_filter_set_text(f, "gain", "abc"), ATT_E_OUT_OF_RANGE, "'abc' is not a number");
-  CHECK_RC(atth_filter_set_text(f, "gain", "0.5x"), ATT_E_OUT_OF_RANGE, "not a number");
+  CHECK_RC(atth_filter_set_text(f, "gain", "abc"), ATT_E_OUT_OF_RANGE, "'abc': expected a finite number");
+  CHECK_RC(atth_filter_set_text(f, "gain", "0.5x"), ATT_E_OUT_OF_RANGE, "'0.5x': expected a finite number");
   CHECK_RC(atth_filter_get(f, "gain", v, 1, NULL), ATT_OK, NULL);
   CHECK(v[0] == 0.25);
   CHECK_RC(atth_filter_set_text(f, "gain", " 1e-1 "), ATT_OK, NULL);
@@ -320,7 +320,7 @@ static void test_params(void) {
   CHECK_RC(atth_filter_set_text(f, "mode", "c"), ATT_OK, NULL);
   CHECK_RC(atth_filter_get(f, "mode", v, 1, NULL), ATT_OK, NULL);
   CHECK(v[0] == 2.0);
-  CHECK_RC(atth_filter_set_text(f, "mode", "z"), ATT_E_OUT_OF_RANGE, "labels (a, b, c)");
+  CHECK_RC(atth_filter_set_text(f, "mode", "z"), ATT_E_OUT_OF_RANGE, "'z' is not one of: a, b, c");
   CHECK_RC(atth_filter_set(f, "mode", 3.0), ATT_E_OUT_OF_RANGE, "outside [0, 2]");
   CHECK_RC(atth_filter_set(f, "mode", 0.0), ATT_OK, NULL);
   CHECK_RC(atth_filter_get(f, "mode", v, 1, NULL), ATT_OK, NULL);
@@ -329,7 +329,16 @@ static void test_params(void) {
   CHECK_RC(atth_filter_set_text(f, "flag", "true"), ATT_OK, NULL);
   CHECK_RC(atth_filter_get(f, "flag", v, 1, NULL), ATT_OK, NULL);
   CHECK(v[0] == 1.0);
-  CHECK_RC(atth_filter_set_text(f, "flag", "maybe"), ATT_E_OUT_OF_RANGE, "true/false");
+  CHECK_RC(atth_filter_set_text(f, "flag", "maybe"), ATT_E_OUT_OF_RANGE,
+           "'maybe': expected true or false (true, false, yes, no, on, off, 1 or 0)");
+  /* the words a graph file accepts, in any case */
+  CHECK_RC(atth_filter_set_text(f, "flag", "Off"), ATT_OK, NULL);
+  CHECK_RC(atth_filter_get(f, "flag", v, 1, NULL), ATT_OK, NULL);
+  CHECK(v[0] == 0.0);
+  CHECK_RC(atth_filter_set_text(f, "flag", "yes"), ATT_OK, NULL);
+  CHECK_RC(atth_filter_get(f, "flag", v, 1, NULL), ATT_OK, NULL);
+  CHECK(v[0] == 1.0);
+  CHECK_RC(atth_filter_set_text(f, "flag", "2"), ATT_E_OUT_OF_RANGE, "expected true or false");
   CHECK_RC(atth_filter_set(f, "flag", 0.5), ATT_E_OUT_OF_RANGE, "not an integer");
   /* vector */
   CHECK_RC(atth_filter_set(f, "offset", 0.1), ATT_E_INVALID_ARG, "atth_filter_set_values");
@@ -352,7 +361,7 @@ static void test_params(void) {
   CHECK_RC(atth_filter_get(f, "gian", v, 1, NULL), ATTH_E_NOT_FOUND, "'gian'");
   /* after init: runtime parameters only */
   CHECK_RC(atth_filter_init(f, NULL), ATT_OK, NULL);
-  CHECK_RC(atth_filter_set(f, "count", 3.0), ATT_E_BAD_STATE, "before atth_filter_init()");
+  CHECK_RC(atth_filter_set(f, "count", 3.0), ATT_E_BAD_STATE, "before the first initialize (not a runtime parameter)");
   CHECK_RC(atth_filter_set(f, "gain", 0.75), ATT_OK, NULL);
   CHECK_RC(atth_filter_get(f, "count", v, 1, NULL), ATT_OK, NULL);
   CHECK(v[0] == 7.0);
@@ -618,6 +627,39 @@ static void test_push_n_errors(void) {
   atth_close(h);
 }
 
+/* The guards of the runner's instance hold here too: a write past the output struct, a non-unit attitude and
+ * an exception crossing the C interface stop the call with ATT_E_INTERNAL after the 100 good samples. */
+static void test_hostile_plugins(void) {
+  static const struct {
+    const char *id, *text;
+    uint32_t done; /* samples push_n reports done */
+  } cases[] = {{"test.hostile-overflow", "wrote past the end of its output struct", 100u},
+               {"test.hostile-nonunit", "non-finite or non-unit attitude", 100u},
+               {"test.hostile-throw", "thrown across the C boundary", 0u}};
+  atth_host *h = open_file_or_die(g_test_plugin_dir, "hostile");
+  size_t k;
+  for (k = 0; k < sizeof cases / sizeof cases[0]; ++k) {
+    atth_filter *f = create_or_die(h, cases[k].id);
+    const double g[3] = {0.0, 0.0, 0.0};
+    double t[101], gy[3 * 101];
+    uint32_t done = 99u;
+    int i;
+    for (i = 0; i < 101; ++i) {
+      t[i] = 0.01 * i;
+      gy[3 * i] = gy[3 * i + 1] = gy[3 * i + 2] = 0.0;
+    }
+    CHECK_RC(atth_filter_init(f, NULL), ATT_OK, NULL);
+    for (i = 0; i < 100; ++i) CHECK_RC(atth_filter_push_s(f, t[i], g, NULL, NULL, 0), ATT_OK, NULL);
+    CHECK_RC(atth_filter_push_s(f, 1.0, g, NULL, NULL, 0), ATT_E_INTERNAL, cases[k].text);
+    CHECK_RC(atth_filter_init(f, NULL), ATT_OK, NULL);
+    CHECK_RC(atth_filter_push_n(f, 101, t, ATTH_TIME_S, gy, NULL, NULL, NULL, NULL, NULL, &done), ATT_E_INTERNAL,
+             cases[k].text);
+    CHECK(done == cases[k].done);
+    atth_filter_destroy(f);
+  }
+  atth_close(h);
+}
+
 /* Exceptions inside the plugin stay inside it: ATT_E_INTERNAL with its message; sdk::Error carries its code. */
 static void test_plugin_errors(void) {
   atth_host *h = open_file_or_die(g_test_plugin_dir, "sdk_probe");
@@ -696,6 +738,7 @@ int main(int argc, char **argv) {
                {"outputs_and_flags", test_outputs_and_flags},
                {"push_n_errors", test_push_n_errors},
                {"plugin_errors", test_plugin_errors},
+               {"hostile_plugins", test_hostile_plugins},
                {"threads", test_threads}};
   size_t i;
   if (argc == 2 && strcmp(argv[1], "--list") == 0) {

@@ -156,7 +156,7 @@ class Parameters(unittest.TestCase):
         cases = [
             ("gain", 1.5, attitude.OutOfRangeError, "parameter 'gain'"),
             ("count", 2.5, attitude.OutOfRangeError, "parameter 'count'"),
-            ("mode", "d", attitude.OutOfRangeError, "is not one of its labels"),
+            ("mode", "d", attitude.OutOfRangeError, "'d' is not one of: a, b, c"),
             ("offset", [0.0, 2.0, 0.0], attitude.OutOfRangeError, "parameter 'offset'"),
             ("offset", 0.1, attitude.InvalidArgumentError, "parameter 'offset'"),  # a vector set as a scalar
             ("gian", 0.1, attitude.NotFoundError, "gian"),

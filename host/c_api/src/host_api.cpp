@@ -1,4 +1,6 @@
-// libattitude_host: the C host API of attitude/host.h over the framework's plugin loader.
+// libattitude_host: the C host API of attitude/host.h over the framework's plugin loader and its
+// FilterInstance (attitude/hosting/filter_instance.hpp), the instance type the runner uses: the same checks at
+// creation, on parameters (attitude/hosting/param_text.hpp) and on every output (guard bytes included).
 //
 // Every entry point is `noexcept` in effect: its body runs inside guard(), which turns any exception into
 // a result code and the thread-local message. Nothing allocated here is freed by the caller, and nothing
@@ -8,10 +10,12 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <attitude/core/edit_distance.hpp>
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/hosting/filter_instance.hpp>
+#include <attitude/hosting/param_text.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -39,24 +43,23 @@ struct atth_host {
 };
 
 struct atth_filter {
-  attitude::FilterEntry entry;
-  att_filter *raw = nullptr;
-  bool initialized = false;       // initialize() succeeded and was not undone
-  bool ever_initialized = false;  // non-runtime parameters are frozen after the first one
+  attitude::FilterInstance instance;
+  bool initialized = false;  // initialize() succeeded and was not undone
   bool has_output = false;
   att_output last{};
+  std::size_t pushed = 0;           // samples since atth_filter_init() (atth_filter_push's messages number them)
   std::vector<att_sample> samples;  // push_n block buffers
   std::vector<att_output> outputs;
 
-  ~atth_filter() {
-    if (raw) raw->destroy(raw);
-  }
+  explicit atth_filter(attitude::FilterInstance &&i) : instance(std::move(i)) {}
 };
 
 namespace {
 
 namespace fs = std::filesystem;
 using attitude::FilterEntry;
+using attitude::FilterInstance;
+using attitude::format_number;
 using attitude::PluginLibrary;
 using attitude::PluginRegistry;
 
@@ -90,6 +93,9 @@ atth_result guard(const char *fn, Fn &&body) noexcept {
   } catch (const Failure &f) {
     set_error(fn, f.message.c_str());
     return f.code;
+  } catch (const attitude::InstanceError &e) {
+    set_error(fn, e.what());
+    return e.code();
   } catch (const std::bad_alloc &) {
     set_error(fn, "out of memory");
     return ATT_E_NO_MEMORY;
@@ -117,45 +123,10 @@ void need(const void *p, const char *what) {
   if (!p) fail(ATT_E_INVALID_ARG, std::string(what) + " is NULL");
 }
 
-std::string plugin_error(att_filter *f) {
-  const char *e = f->last_error ? f->last_error(f) : nullptr;
-  if (!e || !*e) return "(the plugin gave no message)";
-  return std::string(e, strnlen(e, 1024));
-}
-
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-int edit_distance(const std::string &a, const std::string &b) {
-  std::vector<int> d(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) d[j] = static_cast<int>(j);
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    int prev = d[0];
-    d[0] = static_cast<int>(i);
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const int cur = d[j];
-      d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      prev = cur;
-    }
-  }
-  return d[b.size()];
-}
-
 // " (did you mean 'x'?)" for the closest of `names` to `s`, or "".
 std::string did_you_mean(const std::string &s, const std::vector<std::string> &names) {
-  int best = 4;
-  std::string hit;
-  for (const auto &n : names) {
-    const int d = edit_distance(s, n);
-    if (d < best || (hit.empty() && n.find(s) != std::string::npos)) {
-      best = std::min(best, d);
-      hit = n;
-    }
-  }
-  return hit.empty() ? std::string() : " (did you mean '" + hit + "'?)";
+  const std::vector<std::string> similar = attitude::similar_names(s, names);
+  return similar.empty() ? std::string() : " (did you mean '" + similar[0] + "'?)";
 }
 
 std::vector<std::string> split_path(const char *list) {
@@ -243,60 +214,16 @@ const atth_filter &filter_of(const atth_filter *f) {
 }
 
 std::string who(const atth_filter &f) {
-  return std::string(f.entry.desc->id);
+  return std::string(f.instance.desc().id);
 }
 
 const att_param_desc &param_of(const atth_filter &f, const char *key) {
   need(key, "key");
-  if (const att_param_desc *p = atth_find_param(f.entry.desc, key)) return *p;
+  if (const att_param_desc *p = f.instance.param(key)) return *p;
   std::vector<std::string> keys;
-  for (uint32_t i = 0; i < f.entry.desc->param_count; ++i) keys.emplace_back(f.entry.desc->params[i].key);
+  const att_filter_desc &d = f.instance.desc();
+  for (uint32_t i = 0; i < d.param_count; ++i) keys.emplace_back(d.params[i].key);
   fail(ATTH_E_NOT_FOUND, who(f) + ": no parameter '" + key + "'" + did_you_mean(key, keys));
-}
-
-std::string labels_of(const att_param_desc &p) {
-  std::string s;
-  for (std::size_t i = 0; p.enum_labels && p.enum_labels[i]; ++i) s += (i ? ", " : "") + std::string(p.enum_labels[i]);
-  return s;
-}
-
-// Checks values against the descriptor (the plugin checks again), then sets them.
-atth_result set_values(atth_filter &f, const att_param_desc &p, const double *v, uint32_t n) {
-  const std::string what = who(f) + ": parameter '" + p.key + "'";
-  if (n != p.count)
-    fail(ATT_E_INVALID_ARG, what + ": " + std::to_string(n) + " value(s) given, it has " + std::to_string(p.count));
-  if (p.flags & ATT_PF_READONLY) fail(ATT_E_BAD_STATE, what + ": read-only");
-  if (f.ever_initialized && !(p.flags & ATT_PF_RUNTIME))
-    fail(ATT_E_BAD_STATE, what + ": can only be set before atth_filter_init() (not a runtime parameter)");
-  for (uint32_t i = 0; i < n; ++i) {
-    const double x = v[i];
-    const std::string at = p.count > 1 ? "[" + std::to_string(i) + "]" : std::string();
-    if (!std::isfinite(x)) fail(ATT_E_OUT_OF_RANGE, what + at + ": value is not finite");
-    if (x < p.min_value || x > p.max_value)
-      fail(ATT_E_OUT_OF_RANGE, what + at + ": " + num(x) + " is outside [" + num(p.min_value) + ", " +
-                                   num(p.max_value) + "]" + (*p.unit ? std::string(" ") + p.unit : std::string()));
-    if (p.type != ATT_PARAM_F64 && x != std::floor(x))
-      fail(ATT_E_OUT_OF_RANGE,
-           what + at + ": " + num(x) + " is not an integer (" + attitude::param_type_name(p.type) + ")");
-  }
-  const att_result r = f.raw->set_param(f.raw, p.id, v, n);
-  if (r < 0) fail(r, what + ": rejected by the plugin (" + attitude::result_name(r) + "): " + plugin_error(f.raw));
-  return ATT_OK;
-}
-
-std::string trim(const std::string &s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
-
-bool parse_number(const std::string &s, double &v) {
-  if (s.empty()) return false;
-  errno = 0;
-  char *end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return end && *end == '\0' && errno != ERANGE;
 }
 
 // Names what is wrong in a message ("madgwick: t[3]" or "madgwick: flags"), built only on failure so
@@ -305,20 +232,21 @@ struct Where {
   const atth_filter &f;
   long long index;  // -1: a single sample
   std::string operator()(const char *what) const {
-    return std::string(f.entry.desc->id) + ": " + what + (index >= 0 ? "[" + std::to_string(index) + "]" : "");
+    return std::string(f.instance.desc().id) + ": " + what + (index >= 0 ? "[" + std::to_string(index) + "]" : "");
   }
 };
 
 int64_t seconds_to_ns(double t, const Where &at) {
   if (!std::isfinite(t)) fail(ATT_E_INVALID_ARG, at("t") + " is not finite");
   const double ns = t * 1e9;
-  if (!(std::fabs(ns) < 9.2e18)) fail(ATT_E_INVALID_ARG, at("t") + " = " + num(t) + " s is outside the int64 ns range");
+  if (!(std::fabs(ns) < 9.2e18))
+    fail(ATT_E_INVALID_ARG, at("t") + " = " + format_number(t) + " s is outside the int64 ns range");
   return static_cast<int64_t>(std::llround(ns));
 }
 
 int64_t double_ns(double t, const Where &at) {
   if (!std::isfinite(t) || t != std::floor(t))
-    fail(ATT_E_INVALID_ARG, at("t") + " = " + num(t) + " ns is not a finite integer");
+    fail(ATT_E_INVALID_ARG, at("t") + " = " + format_number(t) + " ns is not a finite integer");
   if (!(std::fabs(t) < 9.2e18)) fail(ATT_E_INVALID_ARG, at("t") + " is outside the int64 ns range");
   return static_cast<int64_t>(t);
 }
@@ -360,18 +288,6 @@ void fill_sample(att_sample &s, int64_t t_ns, uint32_t valid, const double *g, c
   if (g) s.gyro = {g[0], g[1], g[2]};
   if (a) s.accel = {a[0], a[1], a[2]};
   if (m) s.mag = {m[0], m[1], m[2]};
-}
-
-bool output_ok(const att_output &o) {
-  if (!(o.valid & ATT_O_ATTITUDE)) return true;
-  const double n = std::sqrt(o.q.w * o.q.w + o.q.x * o.q.x + o.q.y * o.q.y + o.q.z * o.q.z);
-  return std::isfinite(n) && std::fabs(n - 1.0) <= 1e-6;
-}
-
-std::string at_time(int64_t t_ns) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "t = %.9f s", static_cast<double>(t_ns) * 1e-9);
-  return buf;
 }
 
 void need_initialized(const atth_filter &f) {
@@ -521,35 +437,7 @@ ATTH_API atth_result atth_filter_create(atth_host *host, const char *filter_id, 
     need(out, "out");
     const FilterEntry *e = find_entry(*host, filter_id);
     if (!e) fail(ATTH_E_NOT_FOUND, not_found_message(*host, filter_id));
-    const std::string id = e->desc->id;
-    if (world_frame != ATT_FRAME_ENU && world_frame != ATT_FRAME_NED)
-      fail(ATT_E_UNSUPPORTED,
-           id + ": world frame " + std::to_string(world_frame) + " (ATT_FRAME_ENU = 0, ATT_FRAME_NED = 1)");
-    if (world_frame == ATT_FRAME_NED && !(e->desc->capabilities & ATT_CAP_FRAME_NED))
-      fail(ATT_E_UNSUPPORTED, id + ": the filter supports ENU only (no ATT_CAP_FRAME_NED)");
-    if (!std::isfinite(nominal_rate_hz) || nominal_rate_hz < 0.0)
-      fail(ATT_E_INVALID_ARG, id + ": nominal_rate_hz " + num(nominal_rate_hz) + " (expected >= 0, 0 = unknown)");
-    auto f = std::make_unique<atth_filter>();
-    f->entry = *e;
-    att_create_info ci;
-    std::memset(&ci, 0, sizeof ci);
-    ci.hdr.type = ATT_T_CREATE_INFO;
-    ci.hdr.size = sizeof ci;
-    ci.world_frame = world_frame;
-    ci.nominal_rate_hz = nominal_rate_hz;
-    char err[512] = "";
-    att_filter *raw = nullptr;
-    const att_result r = e->library->library->create(e->desc->id, &ci, &raw, err, sizeof err);
-    err[sizeof err - 1] = '\0';
-    if (r != ATT_OK || !raw)
-      fail(r < 0 ? r : ATT_E_INTERNAL, id + ": the plugin's create() failed (" + attitude::result_name(r) + ")" +
-                                           (err[0] ? ": " + std::string(err) : std::string()));
-    if (raw->size < sizeof(att_filter) || !raw->destroy || !raw->set_param || !raw->get_param || !raw->initialize ||
-        !raw->update || !raw->last_error) {
-      if (raw->size >= offsetof(att_filter, set_param) && raw->destroy) raw->destroy(raw);
-      fail(ATT_E_INTERNAL, id + ": the plugin returned an instance table without the v1 functions");
-    }
-    f->raw = raw;
+    auto f = std::make_unique<atth_filter>(FilterInstance(*e, world_frame, nominal_rate_hz));
     f->last = attitude::make_output();
     *out = f.release();
     return static_cast<atth_result>(ATT_OK);
@@ -565,7 +453,7 @@ ATTH_API void atth_filter_destroy(atth_filter *filter) {
 
 ATTH_API const att_filter_desc *atth_filter_desc(const atth_filter *filter) {
   return guard_value<const att_filter_desc *>("atth_filter_desc", nullptr,
-                                              [&] { return filter_of(filter).entry.desc; });
+                                              [&] { return &filter_of(filter).instance.desc(); });
 }
 
 ATTH_API atth_result atth_filter_set(atth_filter *filter, const char *key, double value) {
@@ -575,7 +463,8 @@ ATTH_API atth_result atth_filter_set(atth_filter *filter, const char *key, doubl
     if (p.count != 1)
       fail(ATT_E_INVALID_ARG, who(f) + ": parameter '" + key + "' has " + std::to_string(p.count) +
                                   " values: use atth_filter_set_values()");
-    return set_values(f, p, &value, 1);
+    f.instance.set_param(p, &value, 1);
+    return static_cast<atth_result>(ATT_OK);
   });
 }
 
@@ -585,7 +474,8 @@ ATTH_API atth_result atth_filter_set_values(atth_filter *filter, const char *key
     atth_filter &f = filter_of(filter);
     const att_param_desc &p = param_of(f, key);
     need(values, "values");
-    return set_values(f, p, values, count);
+    f.instance.set_param(p, values, count);
+    return static_cast<atth_result>(ATT_OK);
   });
 }
 
@@ -594,34 +484,11 @@ ATTH_API atth_result atth_filter_set_text(atth_filter *filter, const char *key, 
     atth_filter &f = filter_of(filter);
     const att_param_desc &p = param_of(f, key);
     need(text, "text");
-    const std::string what = who(f) + ": parameter '" + key + "'";
-    std::string s = trim(text);
     std::vector<double> v;
-    if (p.type == ATT_PARAM_ENUM && p.count == 1) {
-      for (std::size_t i = 0; p.enum_labels && p.enum_labels[i]; ++i)
-        if (s == p.enum_labels[i]) v.push_back(static_cast<double>(i));
-      if (v.empty()) fail(ATT_E_OUT_OF_RANGE, what + ": '" + s + "' is not one of its labels (" + labels_of(p) + ")");
-    } else if (p.type == ATT_PARAM_BOOL && p.count == 1 && (s == "true" || s == "false")) {
-      v.push_back(s == "true" ? 1.0 : 0.0);
-    } else {
-      if (s.size() >= 2 && s.front() == '[' && s.back() == ']') s = s.substr(1, s.size() - 2);
-      std::size_t b = 0;
-      while (true) {
-        const std::size_t e = s.find(',', b);
-        const std::string item = trim(s.substr(b, e == std::string::npos ? std::string::npos : e - b));
-        double x = 0.0;
-        if (!parse_number(item, x))
-          fail(ATT_E_OUT_OF_RANGE,
-               what + ": '" + item + "' is not a number" + (p.type == ATT_PARAM_BOOL ? " (nor true/false)" : ""));
-        v.push_back(x);
-        if (e == std::string::npos) break;
-        b = e + 1;
-      }
-      if (v.size() != p.count)
-        fail(ATT_E_OUT_OF_RANGE, what + ": '" + std::string(text) + "' gives " + std::to_string(v.size()) +
-                                     " value(s), it has " + std::to_string(p.count));
-    }
-    return set_values(f, p, v.data(), static_cast<uint32_t>(v.size()));
+    const std::string why = attitude::param_values_from_text(p, text, v);
+    if (!why.empty()) fail(ATT_E_OUT_OF_RANGE, who(f) + ": parameter '" + key + "': " + why);
+    f.instance.set_param(p, v.data(), static_cast<uint32_t>(v.size()));
+    return static_cast<atth_result>(ATT_OK);
   });
 }
 
@@ -635,8 +502,8 @@ ATTH_API atth_result atth_filter_get(atth_filter *filter, const char *key, doubl
     if (capacity < p.count)
       fail(ATT_E_INVALID_ARG, who(f) + ": parameter '" + key + "' has " + std::to_string(p.count) +
                                   " value(s), capacity is " + std::to_string(capacity));
-    const att_result r = f.raw->get_param(f.raw, p.id, values, p.count);
-    if (r < 0) fail(r, who(f) + ": parameter '" + key + "': " + plugin_error(f.raw));
+    const std::vector<double> got = f.instance.get_param(key);
+    std::copy(got.begin(), got.end(), values);
     return static_cast<atth_result>(ATT_OK);
   });
 }
@@ -668,11 +535,10 @@ ATTH_API atth_result atth_filter_init(atth_filter *filter, const atth_init *init
     }
     f.initialized = false;
     f.has_output = false;
+    f.pushed = 0;
     f.last = attitude::make_output();
-    const att_result r = f.raw->initialize(f.raw, &ii);
-    if (r < 0) fail(r, who(f) + ": initialize failed (" + attitude::result_name(r) + "): " + plugin_error(f.raw));
+    f.instance.initialize(&ii);
     f.initialized = true;
-    f.ever_initialized = true;
     return static_cast<atth_result>(ATT_OK);
   });
 }
@@ -683,16 +549,13 @@ atth_result push_one(atth_filter &f, int64_t t_ns, const double *g, const double
   need_initialized(f);
   att_sample s;
   fill_sample(s, t_ns, valid_bits(flags, g, a, m, Where{f, -1}), g, a, m);
-  att_output out = attitude::make_output();
-  const att_result r = f.raw->update(f.raw, &s, &out);
-  if (r < 0)
-    fail(r, who(f) + ": sample at " + at_time(t_ns) + ": " + attitude::result_name(r) + ": " + plugin_error(f.raw));
-  if (!output_ok(out))
-    fail(ATT_E_INTERNAL,
-         who(f) + ": sample at " + at_time(t_ns) + ": the plugin returned a non-finite or non-unit attitude");
+  att_output out;
+  const FilterInstance::RunStatus st = f.instance.run_block(&s, 1, &out, f.pushed, FilterInstance::Calls::kUpdate);
+  if (!st.ok) fail(st.code, st.message);
   f.last = out;
   f.has_output = true;
-  return r;
+  ++f.pushed;
+  return st.code;
 }
 
 }  // namespace
@@ -723,7 +586,6 @@ ATTH_API atth_result atth_filter_push_n(atth_filter *filter, uint32_t n, const d
       fail(ATT_E_INVALID_ARG,
            who(f) + ": time_unit " + std::to_string(time_unit) + " (ATTH_TIME_S = 0, ATTH_TIME_NS = 1)");
     need_initialized(f);
-    const bool batch = f.raw->size >= offsetof(att_filter, update_batch) + sizeof(void *) && f.raw->update_batch;
     constexpr uint32_t kBlock = 1024;
     f.samples.resize(std::min(n, kBlock));
     f.outputs.resize(std::min(n, kBlock));
@@ -745,30 +607,11 @@ ATTH_API atth_result atth_filter_push_n(atth_filter *filter, uint32_t n, const d
           pending = e;
           break;
         }
-        f.outputs[filled] = attitude::make_output();
       }
-      uint32_t ran = 0;
-      att_result r = ATT_OK;
-      if (filled > 0) {
-        if (batch) {
-          r = f.raw->update_batch(f.raw, f.samples.data(), filled, sizeof(att_sample), f.outputs.data(),
-                                  sizeof(att_output), &ran);
-          if (ran > filled) ran = filled;
-        } else {
-          for (; ran < filled; ++ran) {
-            r = f.raw->update(f.raw, &f.samples[ran], &f.outputs[ran]);
-            if (r < 0) break;
-          }
-        }
-      }
-      for (uint32_t k = 0; k < ran; ++k) {
+      const FilterInstance::RunStatus st = f.instance.run_block(f.samples.data(), filled, f.outputs.data(), done);
+      for (std::size_t k = 0; k < st.processed; ++k) {
         const att_output &o = f.outputs[k];
         const std::size_t i = static_cast<std::size_t>(done) + k;
-        if (!output_ok(o)) {
-          done += k;
-          fail(ATT_E_INTERNAL, who(f) + ": sample " + std::to_string(i) + " (" + at_time(f.samples[k].t_ns) +
-                                   "): the plugin returned a non-finite or non-unit attitude");
-        }
         if (q_out) {
           const bool has = (o.valid & ATT_O_ATTITUDE) != 0;
           const double nan = std::nan("");
@@ -781,16 +624,9 @@ ATTH_API atth_result atth_filter_push_n(atth_filter *filter, uint32_t n, const d
         f.last = o;
         f.has_output = true;
       }
-      done += ran;
-      if (r < 0) {
-        const std::size_t i = done;
-        fail(r, who(f) + ": sample " + std::to_string(i) + " (" +
-                    at_time(f.samples[ran < filled ? ran : filled - 1].t_ns) + "): " + attitude::result_name(r) + ": " +
-                    plugin_error(f.raw));
-      }
-      if (ran != filled)
-        fail(ATT_E_INTERNAL, who(f) + ": update_batch processed " + std::to_string(ran) + " of " +
-                                 std::to_string(filled) + " samples without an error");
+      done += static_cast<uint32_t>(st.processed);
+      f.pushed += st.processed;
+      if (!st.ok) fail(st.code, st.message);
       if (pending.code != ATT_OK) fail(pending.code, pending.message);
     }
     return static_cast<atth_result>(ATT_OK);
@@ -822,8 +658,8 @@ ATTH_API atth_result atth_filter_gyro_bias(const atth_filter *filter, double b[3
     if (!f.has_output || !(f.last.valid & ATT_O_GYRO_BIAS))
       fail(ATTH_E_NO_ESTIMATE,
            who(f) + ": no gyro bias in the last output" +
-               ((f.entry.desc->capabilities & ATT_CAP_OUT_GYRO_BIAS) ? std::string()
-                                                                     : " (the filter does not estimate it)"));
+               ((f.instance.desc().capabilities & ATT_CAP_OUT_GYRO_BIAS) ? std::string()
+                                                                         : " (the filter does not estimate it)"));
     b[0] = f.last.gyro_bias.x;
     b[1] = f.last.gyro_bias.y;
     b[2] = f.last.gyro_bias.z;
@@ -838,8 +674,8 @@ ATTH_API atth_result atth_filter_covariance(const atth_filter *filter, double co
     if (!f.has_output || !(f.last.valid & ATT_O_COVARIANCE))
       fail(ATTH_E_NO_ESTIMATE,
            who(f) + ": no covariance in the last output" +
-               ((f.entry.desc->capabilities & ATT_CAP_OUT_COVARIANCE) ? std::string()
-                                                                      : " (the filter does not output one)"));
+               ((f.instance.desc().capabilities & ATT_CAP_OUT_COVARIANCE) ? std::string()
+                                                                          : " (the filter does not output one)"));
     std::memcpy(cov, f.last.cov, sizeof f.last.cov);
     return static_cast<atth_result>(ATT_OK);
   });
