@@ -3,6 +3,14 @@
 # a header of an area it does not link is not on its include path).
 add_library(attitude_checker STATIC
   src/checks.cpp
+  src/checks_conventions.cpp
+  src/checks_hostile.cpp
+  src/checks_library.cpp
+  src/checks_lifecycle.cpp
+  src/checks_parameters.cpp
+  src/checks_realtime.cpp
+  src/checks_support.cpp
+  src/checks_update_batch.cpp
   src/plugin_check.cpp
 )
 target_include_directories(attitude_checker PUBLIC
