@@ -410,7 +410,7 @@ void parse_gate(Ctx &c, const YAML::Node &n, const std::string &f, GateSpec &gs)
       c.error(p, f + ".replay_params", "expected a mapping of key: value");
     } else {
       for (const auto &kv : p) {
-        ParamSpec ps;
+        ParamSetting ps;
         ps.pos = c.pos(kv.first);
         ps.key = kv.first.Scalar();
         ps.written = parse_value(c, kv.second, f + ".replay_params." + ps.key);
@@ -452,7 +452,7 @@ void parse_filters(Ctx &c, const YAML::Node &n, Graph &g) {
           c.error(p, f + ".params", std::string("expected a mapping of key: value, found ") + kind_name(p));
         } else {
           for (const auto &kv : p) {
-            ParamSpec ps;
+            ParamSetting ps;
             ps.pos = c.pos(kv.first);
             ps.key = kv.first.Scalar();
             ps.written = parse_value(c, kv.second, f + ".params." + ps.key);
@@ -611,7 +611,8 @@ Graph parse_root(Ctx &c, const YAML::Node &root, const std::string &dir) {
   return g;
 }
 
-void resolve_param(std::vector<std::string> &problems, const std::string &where, const att_param_desc &d, ParamSpec &ps) {
+void resolve_param(std::vector<std::string> &problems, const std::string &where, const att_param_desc &d,
+                   ParamSetting &ps) {
   auto bad = [&](const SourcePos &pos, const std::string &msg) { problems.push_back(pos.str() + ": " + where + ": " + msg); };
   auto one = [&](const WrittenValue &w, std::vector<double> &out) -> bool {
     if (d.count == 1) {

@@ -116,8 +116,10 @@ inline uint32_t skipped_bits(bool gyro_ok, bool acc_ok, bool mag_ok) {
 // Parameters.
 enum ParamFlags : uint32_t { kNone = 0, kRuntime = ATT_PF_RUNTIME, kReadOnly = ATT_PF_READONLY };
 
+// One parameter of a filter with parameters struct P: the ABI's descriptor (att_param_desc) with its
+// defaults and labels, bound to the member of P that holds the value (set / get).
 template <class P>
-struct ParamSpec {
+struct ParamBinding {
   att_param_desc desc{};
   std::vector<double> defaults;
   std::vector<std::string> labels_storage;
@@ -129,10 +131,10 @@ struct ParamSpec {
 
 namespace detail {
 template <class P>
-ParamSpec<P> make_spec(uint32_t id, uint32_t type, uint32_t count, const char *key, const char *unit,
-                       const char *description, double min_value, double max_value,
-                       std::vector<double> defaults, uint32_t flags) {
-  ParamSpec<P> s;
+ParamBinding<P> make_spec(uint32_t id, uint32_t type, uint32_t count, const char *key, const char *unit,
+                          const char *description, double min_value, double max_value, std::vector<double> defaults,
+                          uint32_t flags) {
+  ParamBinding<P> s;
   s.key = key;
   s.unit = unit;
   s.description = description;
@@ -149,8 +151,8 @@ ParamSpec<P> make_spec(uint32_t id, uint32_t type, uint32_t count, const char *k
 
 // A real parameter stored in `double P::*member`.
 template <class P>
-ParamSpec<P> real(uint32_t id, const char *key, double P::*member, double def, double min_value,
-                  double max_value, const char *unit, const char *description, uint32_t flags = kNone) {
+ParamBinding<P> real(uint32_t id, const char *key, double P::*member, double def, double min_value, double max_value,
+                     const char *unit, const char *description, uint32_t flags = kNone) {
   auto s = detail::make_spec<P>(id, ATT_PARAM_F64, 1, key, unit, description, min_value, max_value, {def}, flags);
   s.set = [member](P &p, const double *v) { p.*member = v[0]; };
   s.get = [member](const P &p, double *v) { v[0] = p.*member; };
@@ -159,9 +161,9 @@ ParamSpec<P> real(uint32_t id, const char *key, double P::*member, double def, d
 
 // A real vector parameter stored in `std::array<double, N> P::*member`.
 template <class P, std::size_t N>
-ParamSpec<P> vector(uint32_t id, const char *key, std::array<double, N> P::*member, std::array<double, N> def,
-                    double min_value, double max_value, const char *unit, const char *description,
-                    uint32_t flags = kNone) {
+ParamBinding<P> vector(uint32_t id, const char *key, std::array<double, N> P::*member, std::array<double, N> def,
+                       double min_value, double max_value, const char *unit, const char *description,
+                       uint32_t flags = kNone) {
   auto s = detail::make_spec<P>(id, ATT_PARAM_F64, static_cast<uint32_t>(N), key, unit, description, min_value,
                                 max_value, std::vector<double>(def.begin(), def.end()), flags);
   s.set = [member](P &p, const double *v) {
@@ -175,8 +177,8 @@ ParamSpec<P> vector(uint32_t id, const char *key, std::array<double, N> P::*memb
 
 // An integer parameter stored in `int64_t P::*member`.
 template <class P>
-ParamSpec<P> integer(uint32_t id, const char *key, int64_t P::*member, int64_t def, int64_t min_value,
-                     int64_t max_value, const char *unit, const char *description, uint32_t flags = kNone) {
+ParamBinding<P> integer(uint32_t id, const char *key, int64_t P::*member, int64_t def, int64_t min_value,
+                        int64_t max_value, const char *unit, const char *description, uint32_t flags = kNone) {
   auto s = detail::make_spec<P>(id, ATT_PARAM_I64, 1, key, unit, description, static_cast<double>(min_value),
                                 static_cast<double>(max_value), {static_cast<double>(def)}, flags);
   s.set = [member](P &p, const double *v) { p.*member = static_cast<int64_t>(v[0]); };
@@ -186,8 +188,8 @@ ParamSpec<P> integer(uint32_t id, const char *key, int64_t P::*member, int64_t d
 
 // A boolean parameter stored in `bool P::*member`.
 template <class P>
-ParamSpec<P> boolean(uint32_t id, const char *key, bool P::*member, bool def, const char *description,
-                     uint32_t flags = kNone) {
+ParamBinding<P> boolean(uint32_t id, const char *key, bool P::*member, bool def, const char *description,
+                        uint32_t flags = kNone) {
   auto s = detail::make_spec<P>(id, ATT_PARAM_BOOL, 1, key, "", description, 0.0, 1.0, {def ? 1.0 : 0.0}, flags);
   s.set = [member](P &p, const double *v) { p.*member = v[0] != 0.0; };
   s.get = [member](const P &p, double *v) { v[0] = (p.*member) ? 1.0 : 0.0; };
@@ -196,8 +198,8 @@ ParamSpec<P> boolean(uint32_t id, const char *key, bool P::*member, bool def, co
 
 // An enumeration parameter stored in `E P::*member` (E an enum or integer type; values 0..labels-1).
 template <class P, class E>
-ParamSpec<P> enumeration(uint32_t id, const char *key, E P::*member, E def, std::vector<std::string> labels,
-                         const char *description, uint32_t flags = kNone) {
+ParamBinding<P> enumeration(uint32_t id, const char *key, E P::*member, E def, std::vector<std::string> labels,
+                            const char *description, uint32_t flags = kNone) {
   const auto n = static_cast<double>(labels.size());
   auto s = detail::make_spec<P>(id, ATT_PARAM_ENUM, 1, key, "", description, 0.0, n - 1.0,
                                 {static_cast<double>(def)}, flags);
@@ -210,15 +212,15 @@ ParamSpec<P> enumeration(uint32_t id, const char *key, E P::*member, E def, std:
 template <class P>
 class ParamTable {
  public:
-  ParamTable(std::initializer_list<ParamSpec<P>> specs) : specs_(specs) { finalize(); }
+  ParamTable(std::initializer_list<ParamBinding<P>> specs) : specs_(specs) { finalize(); }
   ParamTable(const ParamTable &) = delete;
   ParamTable &operator=(const ParamTable &) = delete;
   ParamTable(ParamTable &&o) noexcept : specs_(std::move(o.specs_)) { finalize(); }
 
-  const std::vector<ParamSpec<P>> &specs() const { return specs_; }
+  const std::vector<ParamBinding<P>> &specs() const { return specs_; }
   const att_param_desc *descs() const { return descs_.empty() ? nullptr : descs_.data(); }
   uint32_t count() const { return static_cast<uint32_t>(descs_.size()); }
-  const ParamSpec<P> *find(uint32_t id) const {
+  const ParamBinding<P> *find(uint32_t id) const {
     for (const auto &s : specs_)
       if (s.desc.id == id) return &s;
     return nullptr;
@@ -246,7 +248,7 @@ class ParamTable {
       descs_.push_back(s.desc);
     }
   }
-  std::vector<ParamSpec<P>> specs_;
+  std::vector<ParamBinding<P>> specs_;
   std::vector<att_param_desc> descs_;
 };
 

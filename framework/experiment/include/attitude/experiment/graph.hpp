@@ -53,8 +53,10 @@ struct WrittenValue {
   double from = 0, to = 0, step = 0;  // kRange: from, from + step, ... <= to (+ a tolerance)
 };
 
-// One parameter: its alternative values (a sweep when there are several), each of the parameter's count.
-struct ParamSpec {
+// One parameter as a graph sets it: the key, the value as written and, once resolved against the plugin's
+// descriptor (att_param_desc), its alternative values (a sweep when there are several), each of the
+// parameter's count.
+struct ParamSetting {
   SourcePos pos;
   std::string key;
   WrittenValue written;
@@ -67,7 +69,7 @@ struct ParamSpec {
 struct GateSpec {
   SourcePos pos;
   GateOptions options;              // replay_params set by resolve_graph()
-  std::vector<ParamSpec> replay_params;  // as written (one value each)
+  std::vector<ParamSetting> replay_params;  // as written (one value each)
 };
 
 struct FilterSpec {
@@ -75,7 +77,7 @@ struct FilterSpec {
   std::string name;    // unique label; default = plugin
   std::string plugin;  // filter id (or its last '.'-component)
   uint32_t frame = 0;  // ATT_FRAME_*
-  std::vector<ParamSpec> params;
+  std::vector<ParamSetting> params;
   bool gated = false;
   GateSpec gate;       // when gated
   FilterEntry entry;   // set by resolve_graph()
