@@ -70,6 +70,18 @@ std::string dataset_file(const std::string &relative) {
 }
 
 std::string test_plugin_dir() { return ATTITUDE_TEST_PLUGIN_DIR; }
+
+const FilterEntry &test_plugin_filter(const std::string &name) {
+  static std::map<std::string, FilterEntry> loaded;
+  auto it = loaded.find(name);
+  if (it == loaded.end()) {
+    std::string why;
+    const auto lib = PluginRegistry::load_file(test_plugin_dir() + "/" + name + ".so", why);
+    if (!lib || lib->filters.empty()) FAIL("test plugin '" << name << "' did not load: " << why);
+    it = loaded.emplace(name, FilterEntry{lib->filters[0], lib}).first;
+  }
+  return it->second;
+}
 std::string source_dir() { return ATTITUDE_SOURCE_DIR; }
 
 FilterInstance make_filter(const std::string &id, const std::map<std::string, double> &params, uint32_t frame) {

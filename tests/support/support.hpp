@@ -31,6 +31,9 @@ std::string tyrex_dev();
 std::vector<std::string> csv_fields(const std::string &line);
 // The folder the built test plugins (misbehaving ones included) are in.
 std::string test_plugin_dir();
+// The first filter of test plugin `name` (test_plugin_dir()/<name>.so, e.g. "sdk_probe"), loaded once;
+// fails the test if it does not load.
+const FilterEntry &test_plugin_filter(const std::string &name);
 std::string source_dir();
 
 // Creates `id` with scalar parameters set by key.

@@ -14,14 +14,7 @@ using Catch::Matchers::Contains;
 namespace {
 
 const FilterEntry &probe() {
-  static const std::shared_ptr<const PluginLibrary> lib = [] {
-    std::string why;
-    auto l = PluginRegistry::load_file(test::test_plugin_dir() + "/sdk_probe.so", why);
-    if (!l) throw Error(why);
-    return l;
-  }();
-  static const FilterEntry e{lib->filters[0], lib};
-  return e;
+  return test::test_plugin_filter("sdk_probe");
 }
 
 std::vector<att_sample> rotation_samples(std::size_t n, double rate = 100.0) {
