@@ -1,10 +1,12 @@
-# attitude_hosting: plugins: registry and loading, owned instances, the magnetometer gate, child-process isolation.
+# attitude_hosting: plugins: registry and loading, owned instances, parameter text, the magnetometer gate,
+# child-process isolation.
 # Headers: include/attitude/hosting/. It may use only the areas it links below (CMake enforces the direction:
 # a header of an area it does not link is not on its include path).
 add_library(attitude_hosting STATIC
   src/filter_instance.cpp
   src/gate.cpp
   src/isolate.cpp
+  src/param_text.cpp
   src/plugin_call.cpp
   src/plugin_description.cpp
   src/plugin_registry.cpp

@@ -1,6 +1,9 @@
+#include <attitude/core/edit_distance.hpp>
 #include <attitude/core/error.hpp>
 #include <attitude/core/metrics.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/experiment/graph.hpp>
+#include <attitude/hosting/param_text.hpp>
 #include <attitude/io/text_reader.hpp>
 
 #include <yaml-cpp/yaml.h>
@@ -53,35 +56,12 @@ const char *kind_name(const YAML::Node &n) {
   }
 }
 
-std::string closest(const std::string &key, const std::vector<std::string> &allowed) {
-  std::string best;
-  std::size_t best_d = 3;
-  for (const auto &a : allowed) {
-    std::vector<std::size_t> d(a.size() + 1);
-    for (std::size_t j = 0; j <= a.size(); ++j) d[j] = j;
-    for (std::size_t i = 1; i <= key.size(); ++i) {
-      std::size_t prev = d[0];
-      d[0] = i;
-      for (std::size_t j = 1; j <= a.size(); ++j) {
-        const std::size_t cur = d[j];
-        d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (key[i - 1] == a[j - 1] ? 0 : 1)});
-        prev = cur;
-      }
-    }
-    if (d[a.size()] < best_d) {
-      best_d = d[a.size()];
-      best = a;
-    }
-  }
-  return best;
-}
-
 // Reports keys of mapping `n` that are not in `allowed`.
 void check_keys(Ctx &c, const YAML::Node &n, const std::string &where, const std::vector<std::string> &allowed) {
   for (const auto &kv : n) {
     const std::string k = kv.first.Scalar();
     if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
-      const std::string hint = closest(k, allowed);
+      const std::string hint = closest_name(k, allowed, 3);
       c.error(kv.first, where.empty() ? k : where + "." + k,
               "unknown key" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") + "; expected one of: " +
                   join(allowed, ", "));
@@ -120,17 +100,10 @@ void get_string_list(Ctx &c, const YAML::Node &n, const std::string &field, std:
   }
 }
 
-bool parse_double(const std::string &s, double &v) {
-  if (s.empty()) return false;
-  char *end = nullptr;
-  v = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(v);
-}
-
 bool get_double(Ctx &c, const YAML::Node &n, const std::string &field, double &out, double min, double max) {
   std::string s;
   double v = 0;
-  if (!n.IsScalar() || !parse_double(substitute(n.Scalar(), c.vars), v)) {
+  if (!n.IsScalar() || !parse_number(substitute(n.Scalar(), c.vars), v)) {
     c.error(n, field, "expected a finite number");
     return false;
   }
@@ -176,7 +149,7 @@ WrittenValue parse_value(Ctx &c, const YAML::Node &n, const std::string &field, 
       const YAML::Node v = n[names[i]];
       if (!v) {
         c.error(n, field, std::string("a range needs '") + names[i] + "'");
-      } else if (!v.IsScalar() || !parse_double(v.Scalar(), *slots[i])) {
+      } else if (!v.IsScalar() || !parse_number(v.Scalar(), *slots[i])) {
         c.error(v, field + "." + names[i], "expected a finite number");
       }
     }
@@ -445,7 +418,7 @@ void parse_gate(Ctx &c, const YAML::Node &n, const std::string &f, GateSpec &gs)
       c.error(p, f + ".replay_params", "expected a mapping of key: value");
     } else {
       for (const auto &kv : p) {
-        ParamSpec ps;
+        ParamSetting ps;
         ps.pos = c.pos(kv.first);
         ps.key = kv.first.Scalar();
         ps.written = parse_value(c, kv.second, f + ".replay_params." + ps.key);
@@ -487,7 +460,7 @@ void parse_filters(Ctx &c, const YAML::Node &n, Graph &g) {
           c.error(p, f + ".params", std::string("expected a mapping of key: value, found ") + kind_name(p));
         } else {
           for (const auto &kv : p) {
-            ParamSpec ps;
+            ParamSetting ps;
             ps.pos = c.pos(kv.first);
             ps.key = kv.first.Scalar();
             ps.written = parse_value(c, kv.second, f + ".params." + ps.key);
@@ -691,52 +664,8 @@ Graph parse_root(Ctx &c, const YAML::Node &root, const std::string &dir) {
   return g;
 }
 
-// Converts one scalar to a parameter value of descriptor d; "" on success, else the reason.
-std::string scalar_value(const att_param_desc &d, const std::string &s, double &v) {
-  if (d.type == ATT_PARAM_ENUM) {
-    for (std::size_t k = 0; d.enum_labels && d.enum_labels[k]; ++k)
-      if (s == d.enum_labels[k]) {
-        v = static_cast<double>(k);
-        return {};
-      }
-    std::string labels;
-    for (std::size_t k = 0; d.enum_labels && d.enum_labels[k]; ++k) labels += (k ? ", " : "") + std::string(d.enum_labels[k]);
-    return "'" + s + "' is not one of: " + labels;
-  }
-  if (d.type == ATT_PARAM_BOOL) {
-    std::string l = s;
-    std::transform(l.begin(), l.end(), l.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-    if (l == "true" || l == "yes" || l == "on" || l == "1") v = 1.0;
-    else if (l == "false" || l == "no" || l == "off" || l == "0") v = 0.0;
-    else return "'" + s + "': expected true or false";
-    return {};
-  }
-  if (!parse_double(s, v)) return "'" + s + "': expected a finite number";
-  if (d.type == ATT_PARAM_I64 && v != std::floor(v)) return "'" + s + "': expected an integer";
-  if (v < d.min_value || v > d.max_value) {
-    std::ostringstream o;
-    o.precision(12);
-    o << s << " outside [" << d.min_value << ", " << d.max_value << "]" << (*d.unit ? std::string(" ") + d.unit : "");
-    return o.str();
-  }
-  return {};
-}
-
-std::string label_of(const att_param_desc &d, const std::vector<double> &v) {
-  std::ostringstream o;
-  o.precision(10);
-  if (v.size() > 1) o << "[";
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i) o << ",";
-    if (d.type == ATT_PARAM_ENUM) o << d.enum_labels[static_cast<std::size_t>(v[i])];
-    else if (d.type == ATT_PARAM_BOOL) o << (v[i] != 0 ? "true" : "false");
-    else o << v[i];
-  }
-  if (v.size() > 1) o << "]";
-  return o.str();
-}
-
-void resolve_param(std::vector<std::string> &problems, const std::string &where, const att_param_desc &d, ParamSpec &ps) {
+void resolve_param(std::vector<std::string> &problems, const std::string &where, const att_param_desc &d,
+                   ParamSetting &ps) {
   auto bad = [&](const SourcePos &pos, const std::string &msg) { problems.push_back(pos.str() + ": " + where + ": " + msg); };
   auto one = [&](const WrittenValue &w, std::vector<double> &out) -> bool {
     if (d.count == 1) {
@@ -745,7 +674,7 @@ void resolve_param(std::vector<std::string> &problems, const std::string &where,
         return false;
       }
       double v = 0;
-      const std::string why = scalar_value(d, w.scalar, v);
+      const std::string why = param_value_from_text(d, w.scalar, v);
       if (!why.empty()) {
         bad(w.pos, why);
         return false;
@@ -760,7 +689,8 @@ void resolve_param(std::vector<std::string> &problems, const std::string &where,
     out.clear();
     for (const auto &it : w.items) {
       double v = 0;
-      const std::string why = it.kind == WrittenValue::kScalar ? scalar_value(d, it.scalar, v) : "expected a value";
+      const std::string why =
+          it.kind == WrittenValue::kScalar ? param_value_from_text(d, it.scalar, v) : "expected a value";
       if (!why.empty()) {
         bad(it.pos, why);
         return false;
@@ -780,12 +710,9 @@ void resolve_param(std::vector<std::string> &problems, const std::string &where,
     const auto n = static_cast<std::size_t>(std::floor((w.to - w.from) / w.step + 1e-9)) + 1;
     for (std::size_t k = 0; k < n; ++k) {
       const double x = w.from + static_cast<double>(k) * w.step;
-      std::ostringstream o;
-      o.precision(12);
-      o << x;
       WrittenValue s;
       s.pos = w.pos;
-      s.scalar = o.str();
+      s.scalar = format_number(x, 12);
       if (!one(s, v)) return;
       ps.alternatives.push_back(v);
     }
@@ -804,7 +731,7 @@ void resolve_param(std::vector<std::string> &problems, const std::string &where,
     ps.alternatives.push_back(v);
   }
   ps.labels.clear();
-  for (const auto &a : ps.alternatives) ps.labels.push_back(label_of(d, a));
+  for (const auto &a : ps.alternatives) ps.labels.push_back(param_values_text(d, a));
 }
 
 }  // namespace
@@ -946,7 +873,7 @@ void resolve_graph(Graph &g, const PluginRegistry &registry) {
         if (ps.key == d.params[k].key) pd = &d.params[k];
       }
       if (!pd) {
-        const std::string hint = closest(ps.key, keys);
+        const std::string hint = closest_name(ps.key, keys, 3);
         problems.push_back(ps.pos.str() + ": " + pw + ": filter '" + d.id + "' has no parameter '" + ps.key + "'" +
                            (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
                            (keys.empty() ? "; it has no parameters" : "; expected one of: " + join(keys, ", ")));

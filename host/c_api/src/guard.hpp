@@ -3,6 +3,7 @@
 #pragma once
 
 #include <attitude/host.h>
+#include <attitude/hosting/filter_instance.hpp>
 
 #include <exception>
 #include <new>
@@ -40,6 +41,9 @@ atth_result guard(const char *fn, Fn &&body) noexcept {
   } catch (const Failure &f) {
     set_error(fn, f.message.c_str());
     return f.code;
+  } catch (const attitude::InstanceError &e) {  // the instance's own checks, with the ABI's code
+    set_error(fn, e.what());
+    return e.code();
   } catch (const std::bad_alloc &) {
     set_error(fn, "out of memory");
     return ATT_E_NO_MEMORY;
