@@ -3,6 +3,11 @@
 # a header of an area it does not link is not on its include path).
 add_library(attitude_experiment STATIC
   src/graph.cpp
+  src/graph_kinds.cpp
+  src/graph_yaml.cpp
+  src/inputs/broad.cpp
+  src/inputs/tyrex.cpp
+  src/kinds.cpp
   src/results.cpp
 )
 target_include_directories(attitude_experiment PUBLIC

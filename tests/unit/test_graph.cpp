@@ -2,6 +2,7 @@
 #include "support.hpp"
 
 #include <attitude/core/error.hpp>
+#include <attitude/experiment/builtin_kinds.hpp>
 #include <attitude/experiment/graph.hpp>
 
 #include <catch2/catch.hpp>
@@ -131,7 +132,7 @@ inputs:
   - {type: broad, paths: ["${A}/x.mat", "${B}/y.mat", "${ATTITUDE_TEST_VAR}/z.mat"]}
 filters: [gyro]
 )", "g.yaml", "/graphs");
-  CHECK(g.inputs[0].paths == std::vector<std::string>{"/graphs/data/x.mat", "/from/env/y.mat", "/from/env/z.mat"});
+  CHECK(dynamic_cast<const BroadInput &>(*g.inputs[0].config).paths == std::vector<std::string>{"/graphs/data/x.mat", "/from/env/y.mat", "/from/env/z.mat"});
   const auto p = problems_of(R"(experiment: t
 inputs: [{type: broad, paths: "${NOPE_NOT_SET_ANYWHERE}/x.mat"}]
 filters: [gyro]

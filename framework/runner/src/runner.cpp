@@ -2,15 +2,12 @@
 #include <attitude/hosting/filter_instance.hpp>
 #include <attitude/hosting/gate.hpp>
 #include <attitude/hosting/isolate.hpp>
-#include <attitude/io/broad.hpp>
 #include <attitude/io/table_writer.hpp>
 #include <attitude/report/report.hpp>
 #include <attitude/runner/runner.hpp>
 #include <attitude/sensors/qsf.hpp>
-#include <attitude/smartphone/pipeline.hpp>
 
 #include <fnmatch.h>
-#include <glob.h>
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
@@ -30,28 +27,6 @@ namespace attitude {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> glob_files(const std::string &pattern) {
-  std::vector<std::string> out;
-  glob_t g{};
-  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0) {
-    for (std::size_t i = 0; i < g.gl_pathc; ++i) {
-      std::error_code ec;
-      if (fs::is_regular_file(g.gl_pathv[i], ec)) out.emplace_back(g.gl_pathv[i]);
-    }
-  }
-  globfree(&g);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-std::vector<std::string> expand(const std::vector<std::string> &patterns) {
-  std::vector<std::string> files;
-  for (const auto &p : patterns)
-    for (auto &f : glob_files(p))
-      if (std::find(files.begin(), files.end(), f) == files.end()) files.push_back(f);
-  return files;
-}
 
 // The parameter combinations of one filter spec: the cartesian product of every parameter's alternatives.
 struct ParamSet {
@@ -82,12 +57,12 @@ std::string label(const FilterSpec &f, const ParamSet &s) {
   return l + "]";
 }
 
-// One recording to read: a file (broad) or a manifest entry (tyrex).
+// One recording to read: recording `index` of an input's list.
 struct InputItem {
   const InputSpec *spec;
-  std::string path;     // broad
-  ManifestEntry entry;  // tyrex
-  std::string name() const { return spec->type == "tyrex" ? entry.recording : fs::path(path).stem().string(); }
+  const RecordingList *list;
+  std::size_t index;
+  std::string name() const { return list->name(index); }
 };
 
 struct Job {
@@ -276,25 +251,6 @@ std::string fnv1a(const std::string &s) {
 
 }  // namespace
 
-std::vector<std::string> input_files(const InputSpec &in, std::vector<std::string> &notices) {
-  std::vector<std::string> files = expand(in.paths);
-  if (files.empty() && !in.fallback.empty()) {
-    files = expand(in.fallback);
-    std::string pats;
-    for (const auto &p : in.paths) pats += (pats.empty() ? "" : ", ") + p;
-    if (!files.empty())
-      notices.push_back(in.pos.str() + ": input '" + in.name + "': nothing matches " + pats + "; using the fallback (" +
-                        std::to_string(files.size()) + " file(s): " + fs::path(files[0]).filename().string() +
-                        (files.size() > 1 ? ", ..." : "") + ")");
-  }
-  return files;
-}
-
-Recording read_input(const std::string &type, const std::string &path) {
-  if (type == "broad") return read_broad(path);
-  throw Error(path + ": unknown input type '" + type + "'");
-}
-
 RecordingStats recording_stats(const Recording &r) {
   RunningStats a, m;
   double t0 = INFINITY, t1 = -INFINITY;
@@ -357,29 +313,12 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   const unsigned threads = opt.threads ? opt.threads : g.threads;
 
   // 1. Which recordings (names are known before anything is read, so every shard sees the same list).
+  std::vector<std::unique_ptr<RecordingList>> lists;
   std::vector<InputItem> items;
   std::vector<std::string> notices;
   for (const auto &in : g.inputs) {
-    const std::size_t before = items.size();
-    if (in.type == "tyrex") {
-      try {
-        for (auto &e : tyrex_selection(in.tyrex, notices)) items.push_back({&in, {}, e});
-      } catch (const std::exception &e) {
-        sum.problems.push_back(in.pos.str() + ": input '" + in.name + "': " + e.what());
-        continue;
-      }
-      if (items.size() == before)
-        sum.problems.push_back(in.pos.str() + ": input '" + in.name + "': no recording selected under " + in.tyrex.root);
-      continue;
-    }
-    const auto f = input_files(in, notices);
-    if (f.empty()) {
-      std::string pats;
-      for (const auto &p : in.paths) pats += (pats.empty() ? "" : ", ") + p;
-      for (const auto &p : in.fallback) pats += ", " + p;
-      sum.problems.push_back(in.pos.str() + ": input '" + in.name + "': no file matches " + pats);
-    }
-    for (const auto &p : f) items.push_back({&in, p, {}});
+    lists.push_back(in.config->list(in, notices, sum.problems));
+    for (std::size_t i = 0; i < lists.back()->size(); ++i) items.push_back({&in, lists.back().get(), i});
   }
   auto tell = [&](RunMessage kind, const std::string &text) {
     if (opt.log) opt.log(kind, text);
@@ -412,15 +351,13 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   const SinkSpec *series_sink = nullptr;
   for (const auto &s : g.sinks)
     if (s.type == "series") series_sink = &s;
-  TyrexCalibrationCache calibrations;
   std::mutex shared_mutex;  // sum.files and sum.problems, written by the loaders and the jobs
   RecordingPool pool(items.size(), [&](std::size_t i) {
     RecordingSummary &rs = sum.recordings[i];
     auto rec = std::make_shared<Recording>();
     try {
       const InputItem &it = items[i];
-      *rec = it.spec->type == "tyrex" ? build_tyrex_recording(it.spec->tyrex, it.entry, calibrations)
-                                      : read_input(it.spec->type, it.path);
+      *rec = it.list->read(it.index);
       apply_detectors(*rec, it.spec->detectors);
       rs.name = rec->name;
       rs.info = rec->info;

@@ -10,9 +10,10 @@
 #include <attitude/hosting/gate.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
 #include <attitude/sensors/qsf.hpp>
-#include <attitude/smartphone/pipeline.hpp>
+#include <attitude/experiment/kinds.hpp>
 
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -37,11 +38,9 @@ struct SourcePos {
 struct InputSpec {
   SourcePos pos;
   std::string name;
-  std::string type;                   // "broad" | "tyrex"
-  std::vector<std::string> paths;     // broad: glob patterns, variables substituted
-  std::vector<std::string> fallback;  // broad: used when `paths` match no file
-  TyrexOptions tyrex;                 // tyrex: root, selection, rate, calibration, ...
-  std::vector<QsfDetector> detectors; // QSF detectors run on every recording of this input
+  std::string type;                           // its kind (attitude/experiment/kinds.hpp): broad, tyrex
+  std::vector<QsfDetector> detectors;         // QSF detectors run on every recording of this input
+  std::shared_ptr<const InputConfig> config;  // the kind's own options, as it parsed them
 };
 
 // A parameter value as written in YAML, before the plugin's descriptor gives it a type and count.

@@ -44,12 +44,6 @@ struct RunOptions {
   const std::atomic<bool> *interrupt = nullptr;  // set (e.g. by SIGINT): start no new job; finished ones are kept
 };
 
-// Files an input spec designates (globs expanded, sorted, fallback applied); notices go to `notices`.
-std::vector<std::string> input_files(const InputSpec &in, std::vector<std::string> &notices);
-
-// Reads one recording of the given input type; throws Error naming the file.
-Recording read_input(const std::string &type, const std::string &path);
-
 // Statistics of a recording's data over its scored samples.
 RecordingStats recording_stats(const Recording &r);
 

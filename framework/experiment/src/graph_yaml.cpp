@@ -1,0 +1,155 @@
+#include "graph_yaml.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace attitude::graph_yaml {
+
+std::string join(const std::vector<std::string> &v, const char *sep) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+std::string join_or(const std::vector<std::string> &v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i == 0 ? "" : i + 1 == v.size() ? " or " : ", ") + v[i];
+  return s;
+}
+
+SourcePos Ctx::pos(const YAML::Node &n) const {
+  SourcePos p;
+  p.file = file;
+  if (n.IsDefined() && !n.Mark().is_null()) {
+    p.line = n.Mark().line + 1;
+    p.column = n.Mark().column + 1;
+  }
+  return p;
+}
+
+void Ctx::error(const YAML::Node &n, const std::string &field, const std::string &msg) {
+  problems.push_back(pos(n).str() + ": " + field + ": " + msg);
+}
+
+const char *kind_name(const YAML::Node &n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Scalar:
+      return "a scalar";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    default:
+      return "nothing";
+  }
+}
+
+std::string closest(const std::string &key, const std::vector<std::string> &allowed) {
+  std::string best;
+  std::size_t best_d = 3;
+  for (const auto &a : allowed) {
+    std::vector<std::size_t> d(a.size() + 1);
+    for (std::size_t j = 0; j <= a.size(); ++j) d[j] = j;
+    for (std::size_t i = 1; i <= key.size(); ++i) {
+      std::size_t prev = d[0];
+      d[0] = i;
+      for (std::size_t j = 1; j <= a.size(); ++j) {
+        const std::size_t cur = d[j];
+        d[j] = std::min({d[j] + 1, d[j - 1] + 1, prev + (key[i - 1] == a[j - 1] ? 0 : 1)});
+        prev = cur;
+      }
+    }
+    if (d[a.size()] < best_d) {
+      best_d = d[a.size()];
+      best = a;
+    }
+  }
+  return best;
+}
+
+// Reports keys of mapping `n` that are not in `allowed`.
+void check_keys(Ctx &c, const YAML::Node &n, const std::string &where, const std::vector<std::string> &allowed) {
+  for (const auto &kv : n) {
+    const std::string k = kv.first.Scalar();
+    if (std::find(allowed.begin(), allowed.end(), k) == allowed.end()) {
+      const std::string hint = closest(k, allowed);
+      c.error(kv.first, where.empty() ? k : where + "." + k,
+              "unknown key" + (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
+                  "; expected one of: " + join(allowed, ", "));
+    }
+  }
+}
+
+bool get_string(Ctx &c, const YAML::Node &n, const std::string &field, std::string &out, bool substitute_vars) {
+  if (!n.IsScalar()) {
+    c.error(n, field, std::string("expected a string, found ") + kind_name(n));
+    return false;
+  }
+  if (!substitute_vars) {
+    out = n.Scalar();
+    return true;
+  }
+  std::vector<std::string> unknown;
+  out = substitute(n.Scalar(), c.vars, &unknown);
+  for (const auto &u : unknown)
+    c.error(n, field, "unknown variable ${" + u + "} (define it under 'vars' or in the environment)");
+  return unknown.empty();
+}
+
+void get_string_list(Ctx &c, const YAML::Node &n, const std::string &field, std::vector<std::string> &out) {
+  if (n.IsScalar()) {
+    std::string s;
+    if (get_string(c, n, field, s)) out.push_back(s);
+    return;
+  }
+  if (!n.IsSequence()) {
+    c.error(n, field, std::string("expected a string or a list of strings, found ") + kind_name(n));
+    return;
+  }
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    std::string s;
+    if (get_string(c, n[i], field + "[" + std::to_string(i) + "]", s)) out.push_back(s);
+  }
+}
+
+bool parse_double(const std::string &s, double &v) {
+  if (s.empty()) return false;
+  char *end = nullptr;
+  v = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && std::isfinite(v);
+}
+
+bool get_double(Ctx &c, const YAML::Node &n, const std::string &field, double &out, double min, double max) {
+  std::string s;
+  double v = 0;
+  if (!n.IsScalar() || !parse_double(substitute(n.Scalar(), c.vars), v)) {
+    c.error(n, field, "expected a finite number");
+    return false;
+  }
+  if (v < min || v > max) {
+    std::ostringstream o;
+    o << v << " outside [" << min << ", " << max << "]";
+    c.error(n, field, o.str());
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool get_bool(Ctx &c, const YAML::Node &n, const std::string &field, bool &out) {
+  if (n.IsScalar()) {
+    try {
+      out = n.as<bool>();
+      return true;
+    } catch (const YAML::Exception &) {
+    }
+  }
+  c.error(n, field, "expected true or false");
+  return false;
+}
+
+}  // namespace attitude::graph_yaml
