@@ -9,6 +9,12 @@ add_library(attitude_experiment STATIC
   src/inputs/tyrex.cpp
   src/kinds.cpp
   src/results.cpp
+  src/sinks/estimates.cpp
+  src/sinks/metrics.cpp
+  src/sinks/recording_stats.cpp
+  src/sinks/report.cpp
+  src/sinks/series.cpp
+  src/sinks/sink_common.cpp
 )
 target_include_directories(attitude_experiment PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

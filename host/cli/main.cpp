@@ -172,8 +172,8 @@ int cmd_merge(const std::vector<std::string> &dirs, const std::string &output_di
   const std::string out = output_dir_of(g, opt);
   write_file_atomic(out + "/run.json", run_to_json(merged));
   merged.files.push_back(out + "/run.json");
-  write_tables(g, merged, out, [](const std::string &text) { std::printf("%s\n", text.c_str()); });
-  write_reports(g, merged, out, dirs);  // the series files stay in the shards' folders
+  // The series files stay in the shards' folders.
+  finish_run(g, merged, out, [](const std::string &text) { std::printf("%s\n", text.c_str()); }, dirs);
   for (const auto &f : merged.files) std::fprintf(stderr, "wrote %s\n", f.c_str());
   for (const auto &p : merged.problems) std::fprintf(stderr, "error: %s\n", p.c_str());
   return merged.ok() ? kOk : kRunFailed;

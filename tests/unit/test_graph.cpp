@@ -42,7 +42,7 @@ TEST_CASE("a valid graph parses and resolves", "[graph]") {
   CHECK(g.filters[0].params[0].alternatives == std::vector<std::vector<double>>{{0.1}});
   CHECK(g.filters[0].params[1].alternatives == std::vector<std::vector<double>>{{1.0}});  // "half" = index 1
   CHECK(g.filters[1].name == "mahony");
-  CHECK(g.sinks[0].metrics == std::vector<std::string>{"total_rmse", "heading_rmse", "inclination_rmse", "qad_mean"});
+  CHECK(dynamic_cast<const MetricsSink &>(*g.sinks[0].sink).metrics == std::vector<std::string>{"total_rmse", "heading_rmse", "inclination_rmse", "qad_mean"});
 }
 
 TEST_CASE("syntax errors carry the position", "[graph]") {

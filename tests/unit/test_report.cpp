@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/synthetic.hpp>
+#include <attitude/experiment/builtin_kinds.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/results.hpp>
 #include <attitude/io/text_reader.hpp>
@@ -522,8 +523,8 @@ TEST_CASE("the report sink: parsed with its default, and written by attitude mer
     const Graph g = parse_graph(p);
     REQUIRE(g.sinks.size() == 2);
     CHECK(g.sinks[0].type == "report");
-    CHECK(g.sinks[0].out == "report.html");
-    CHECK(g.sinks[1].out == "sub/r.html");
+    CHECK(dynamic_cast<const ReportSink &>(*g.sinks[0].sink).out == "report.html");
+    CHECK(dynamic_cast<const ReportSink &>(*g.sinks[1].sink).out == "sub/r.html");
     std::ofstream(p) << "experiment: x\ninputs: [{type: broad, paths: [a.csv]}]\nfilters: [gyro]\n"
                         "sinks:\n  - {type: report, dir: x}\n";
     CHECK_THROWS_WITH(parse_graph(p), Contains("g.yaml:5") && Contains("dir"));

@@ -92,4 +92,36 @@ void parse_inputs(Ctx &c, const YAML::Node &n, Graph &g) {
   }
 }
 
+void parse_sinks(Ctx &c, const YAML::Node &n, Graph &g) {
+  if (!n) return;
+  if (!n.IsSequence()) {
+    c.error(n, "sinks", std::string("expected a list, found ") + kind_name(n));
+    return;
+  }
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const YAML::Node e = n[i];
+    const std::string f = "sinks[" + std::to_string(i) + "]";
+    if (!e.IsMap()) {
+      c.error(e, f, std::string("expected a mapping, found ") + kind_name(e));
+      continue;
+    }
+    SinkSpec s;
+    s.pos = c.pos(e);
+    if (!e["type"]) {
+      c.error(e, f + ".type", "missing (expected metrics or estimates)");
+      continue;
+    }
+    get_string(c, e["type"], f + ".type", s.type);
+    const SinkKind *kind = find_sink_kind(s.type);
+    if (!kind) {
+      c.error(e["type"], f + ".type",
+              "'" + s.type + "' is not a sink type (expected " + join_or(sink_kind_names()) + ")");
+      continue;
+    }
+    check_keys(c, e, f, kind->keys);
+    s.sink = kind->parse(c, e, f);
+    g.sinks.push_back(s);
+  }
+}
+
 }  // namespace attitude

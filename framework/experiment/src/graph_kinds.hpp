@@ -8,5 +8,6 @@
 namespace attitude {
 
 void parse_inputs(graph_yaml::Ctx &c, const YAML::Node &n, Graph &g);
+void parse_sinks(graph_yaml::Ctx &c, const YAML::Node &n, Graph &g);
 
 }  // namespace attitude

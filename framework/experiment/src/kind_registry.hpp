@@ -17,8 +17,17 @@ struct InputKind {
   std::shared_ptr<const InputConfig> (*parse)(graph_yaml::Ctx &c, const YAML::Node &e, const std::string &field);
 };
 
+struct SinkKind {
+  std::string type;
+  std::vector<std::string> keys;  // every key it accepts, "type" first
+  // Parses the entry `e` (its keys already checked; `field` is "sinks[i]"); reports problems to `c`.
+  std::shared_ptr<const Sink> (*parse)(graph_yaml::Ctx &c, const YAML::Node &e, const std::string &field);
+};
+
 // The registered kinds, in registration order (src/kinds.cpp).
 const std::vector<InputKind> &input_kinds();
 const InputKind *find_input_kind(const std::string &type);
+const std::vector<SinkKind> &sink_kinds();
+const SinkKind *find_sink_kind(const std::string &type);
 
 }  // namespace attitude

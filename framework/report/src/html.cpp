@@ -11,6 +11,7 @@
 #include <set>
 
 #include "report_internal.hpp"
+#include <attitude/experiment/kinds.hpp>
 
 namespace attitude::report {
 namespace {
@@ -508,21 +509,11 @@ void write_report(const std::string &dir, const std::string &out_file, const Rep
   write_file_atomic(out_file, report_html(dir, options));
 }
 
-void write_reports(const Graph &g, RunSummary &s, const std::string &out_dir,
-                   const std::vector<std::string> &series_roots) {
-  for (const auto &sink : g.sinks) {
-    if (sink.type != "report") continue;
-    const std::string path = (std::filesystem::path(out_dir) / (sink.out.empty() ? "report.html" : sink.out)).string();
-    try {
-      ReportOptions o;
-      o.graph = &g;
-      o.series_roots = series_roots;
-      write_report(out_dir, path, o);
-      s.files.push_back(path);
-    } catch (const std::exception &e) {
-      s.problems.push_back(std::string("report: ") + e.what());
-    }
-  }
+std::string report_html(const RunEnd &end) {
+  ReportOptions o;
+  o.graph = &end.graph;
+  o.series_roots = end.series_roots;
+  return report_html(end.out_dir, o);
 }
 
 }  // namespace attitude

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <attitude/core/error.hpp>
+#include <attitude/experiment/builtin_kinds.hpp>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -84,13 +85,6 @@ bool table_before(const TableFile &a, const TableFile &b) {
 }
 
 }  // namespace
-
-std::string safe_name(std::string s) {
-  for (char &c : s)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' || c == '=' || c == ','))
-      c = '_';
-  return s;
-}
 
 const std::vector<double> *Series::column(const std::string &name) const {
   for (std::size_t i = 0; i < names.size(); ++i)
@@ -235,7 +229,7 @@ ReportData load_report_data(const std::string &dir, const ReportOptions &opt) {
   std::string series_dir = opt.series_dir;
   if (series_dir.empty() && d.graph)
     for (const auto &s : d.graph->sinks)
-      if (s.type == "series") series_dir = s.dir;
+      if (const auto *series = dynamic_cast<const SeriesSink *>(s.sink.get())) series_dir = series->dir;
   if (series_dir.empty()) series_dir = "series";
   std::vector<std::string> roots = {dir};
   roots.insert(roots.end(), opt.series_roots.begin(), opt.series_roots.end());

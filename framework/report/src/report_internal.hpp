@@ -139,9 +139,6 @@ struct ReportData {
   std::vector<std::string> filter_labels;  // in job order
 };
 
-// The runner's file name of a recording or filter label (must match runner.cpp's safe_name).
-std::string safe_name(std::string s);
-
 ReportData load_report_data(const std::string &dir, const ReportOptions &options);
 
 // Reads a series CSV whose header starts with t,scored; throws Error "<file>:<line>: ..." when malformed.

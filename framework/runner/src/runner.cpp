@@ -85,71 +85,6 @@ std::vector<Quat> estimates(const Recording &r, const std::vector<att_output> &o
   return est;
 }
 
-std::string estimates_csv(const Recording &r, const std::vector<Quat> &est) {
-  std::string s = "t,qw,qx,qy,qz\n";
-  s.reserve(est.size() * 64);
-  char buf[192];
-  for (std::size_t i = 0; i < est.size(); ++i) {
-    const double t = static_cast<double>(r.samples[i].t_ns) * 1e-9;
-    const Quat &q = est[i];
-    if (is_finite(q)) std::snprintf(buf, sizeof buf, "%.9f,%.12g,%.12g,%.12g,%.12g\n", t, q.w(), q.x(), q.y(), q.z());
-    else std::snprintf(buf, sizeof buf, "%.9f,nan,nan,nan,nan\n", t);
-    s += buf;
-  }
-  return s;
-}
-
-// Error series of one job (degrees): QAD, signed yaw/pitch/roll differences, BROAD's total/heading/
-// inclination; and whether the sample is scored.
-std::string series_csv(const Recording &r, const std::vector<Quat> &est, std::size_t every) {
-  std::string s = "t,scored,qad,yaw,pitch,roll,total,heading,inclination\n";
-  constexpr double deg = 180.0 / M_PI;
-  char buf[256];
-  for (std::size_t i = 0; i < est.size(); i += every) {
-    const double t = static_cast<double>(r.samples[i].t_ns) * 1e-9;
-    const bool scored = r.score_mask.empty() || r.score_mask[i];
-    if (!is_finite(est[i]) || !r.has_truth() || !is_finite(r.truth[i])) {
-      std::snprintf(buf, sizeof buf, "%.6f,%d,nan,nan,nan,nan,nan,nan,nan\n", t, scored ? 1 : 0);
-    } else {
-      const Euler e = euler_zyx(est[i]), g = euler_zyx(r.truth[i]);
-      const BroadError b = broad_error(est[i], r.truth[i]);
-      std::snprintf(buf, sizeof buf, "%.6f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", t, scored ? 1 : 0,
-                    qad(est[i], r.truth[i]) * deg, wrap_pi(e.yaw - g.yaw) * deg, wrap_pi(e.pitch - g.pitch) * deg,
-                    wrap_pi(e.roll - g.roll) * deg, b.total * deg, b.heading * deg, b.inclination * deg);
-    }
-    s += buf;
-  }
-  return s;
-}
-
-// The recording's own data over time: norms of the accelerometer and magnetometer.
-std::string recording_series_csv(const Recording &r, std::size_t every) {
-  std::string s = "t,scored,acc_norm,mag_norm\n";
-  char buf[160];
-  for (std::size_t i = 0; i < r.size(); i += every) {
-    const att_sample &x = r.samples[i];
-    const double a = (x.valid & ATT_S_ACCEL) ? to_vec(x.accel).norm() : std::nan("");
-    const double m = (x.valid & ATT_S_MAG) ? to_vec(x.mag).norm() : std::nan("");
-    std::snprintf(buf, sizeof buf, "%.6f,%d,%.6g,%.6g\n", static_cast<double>(x.t_ns) * 1e-9,
-                  (r.score_mask.empty() || r.score_mask[i]) ? 1 : 0, a, m);
-    s += buf;
-  }
-  return s;
-}
-
-bool selected(const SinkSpec &s, const std::string &recording) {
-  if (s.recordings.empty()) return true;
-  for (const auto &p : s.recordings)
-    if (::fnmatch(p.c_str(), recording.c_str(), 0) == 0) return true;
-  return false;
-}
-
-std::string safe_name(std::string s) {
-  for (char &c : s)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' || c == '=' || c == ',')) c = '_';
-  return s;
-}
-
 // Progress messages, one per finished job, through the run's log.
 class Progress {
  public:
@@ -302,6 +237,13 @@ std::string output_dir_of(const Graph &g, const RunOptions &opt) {
   return dir;
 }
 
+void finish_run(const Graph &g, RunSummary &s, const std::string &out_dir,
+                const std::function<void(const std::string &)> &print, const std::vector<std::string> &series_roots) {
+  RunEnd end{g, s, out_dir, print, series_roots};
+  end.html_report = [](const RunEnd &e) { return report_html(e); };
+  finish_sinks(end);
+}
+
 RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   RunSummary sum;
   sum.experiment = g.experiment;
@@ -341,16 +283,14 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   //    after their last one, so that memory follows the jobs in flight, not the number of recordings.
   std::vector<uint8_t> needed(items.size(), 0);
   for (const Job &j : jobs) needed[j.item] = 1;
-  const bool stats_sink = std::any_of(g.sinks.begin(), g.sinks.end(), [](const SinkSpec &s) { return s.type == "recording-stats"; });
+  const bool stats_sink = std::any_of(g.sinks.begin(), g.sinks.end(), [](const SinkSpec &s) { return s.sink->reads_every_recording(); });
   if (stats_sink && sum.shard == 0) std::fill(needed.begin(), needed.end(), 1);  // shard 0 summarises every recording
   sum.recordings.resize(items.size());
   for (std::size_t i = 0; i < items.size(); ++i) {
     sum.recordings[i].name = items[i].name();
     sum.recordings[i].input = items[i].spec->name;
   }
-  const SinkSpec *series_sink = nullptr;
-  for (const auto &s : g.sinks)
-    if (s.type == "series") series_sink = &s;
+  const SinkRun sink_run{out_dir, sum.shard, sum.shards};
   std::mutex shared_mutex;  // sum.files and sum.problems, written by the loaders and the jobs
   RecordingPool pool(items.size(), [&](std::size_t i) {
     RecordingSummary &rs = sum.recordings[i];
@@ -369,28 +309,23 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
       rs.error = e.what();
       return std::shared_ptr<const Recording>();
     }
-    // The recording's own series, once per recording (one shard writes each).
-    if (series_sink && selected(*series_sink, rec->name) && !(sum.shards > 1 && i % sum.shards != sum.shard)) {
-      const std::string path = (fs::path(out_dir) / series_sink->dir / safe_name(rec->name) / "recording.csv").string();
+    for (const auto &sink : g.sinks) {
+      std::vector<std::string> files;
       try {
-        write_file_atomic(path, recording_series_csv(*rec, series_sink->every));
-        std::lock_guard<std::mutex> lock(shared_mutex);
-        sum.files.push_back(path);
+        sink.sink->recording(*rec, i, sink_run, files);
       } catch (const std::exception &e) {
         std::lock_guard<std::mutex> lock(shared_mutex);
         sum.problems.push_back(e.what());
       }
+      std::lock_guard<std::mutex> lock(shared_mutex);
+      sum.files.insert(sum.files.end(), files.begin(), files.end());
     }
     return std::shared_ptr<const Recording>(std::move(rec));
   });
 
   // 4. Run.
-  const SinkSpec *estimates_sink = nullptr;
-  bool offset_removal = false;
-  for (const auto &s : g.sinks) {
-    if (s.type == "estimates") estimates_sink = &s;
-    if (s.type == "metrics" && s.remove_offset) offset_removal = true;
-  }
+  const bool offset_removal =
+      std::any_of(g.sinks.begin(), g.sinks.end(), [](const SinkSpec &s) { return s.sink->wants_offset_removed(); });
   // One job, in this process: its result and the files it wrote.
   auto execute = [&](const Job &job, JobResult &res, std::vector<std::string> &files) {
     const FilterSpec &f = g.filters[job.filter_index];
@@ -437,17 +372,7 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
           res.scores_offset_removed = score(corrected, r.truth, r.score_mask);
         }
       }
-      const std::string name = safe_name(r.name), file = safe_name(job.label) + ".csv";
-      if (estimates_sink && selected(*estimates_sink, r.name)) {
-        const std::string path = (fs::path(out_dir) / estimates_sink->dir / name / file).string();
-        write_file_atomic(path, estimates_csv(r, est));
-        files.push_back(path);
-      }
-      if (series_sink && selected(*series_sink, r.name)) {
-        const std::string path = (fs::path(out_dir) / series_sink->dir / name / file).string();
-        write_file_atomic(path, series_csv(r, est, series_sink->every));
-        files.push_back(path);
-      }
+      for (const auto &sink : g.sinks) sink.sink->job(r, est, job.label, sink_run, files);
       res.ok = true;
     } catch (const std::exception &e) {
       res.ok = false;
@@ -626,10 +551,8 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   } catch (const std::exception &e) {
     sum.problems.push_back(e.what());
   }
-  if (sum.shards == 1 && !sum.interrupted) {
-    write_tables(g, sum, out_dir, [&](const std::string &text) { tell(RunMessage::table, text); });
-    write_reports(g, sum, out_dir);  // last: it reads what the run wrote
-  }
+  if (sum.shards == 1 && !sum.interrupted)
+    finish_run(g, sum, out_dir, [&](const std::string &text) { tell(RunMessage::table, text); });
   std::sort(sum.files.begin(), sum.files.end());
   return sum;
 }

@@ -24,4 +24,54 @@ struct TyrexInput : InputConfig {
                                       std::vector<std::string> &problems) const override;
 };
 
+// {type: metrics}: the filters' scores, one row per filter and group, and the sweep table.
+struct MetricsSink : Sink {
+  std::vector<std::string> metrics;    // metric ids (groups such as broad and paper expanded)
+  std::string out;                     // base name of the table files (.csv, .md, .json); "" = printed only
+  bool print = true;                   // the table's text to the run's log
+  std::string group_by = "recording";  // recording | input | motion | device | platform | user |
+                                       // mag_perturbation | calibration | dataset
+  bool remove_offset = false;          // each job's mean earth-frame error removed before scoring
+  bool timing = false;                 // time per sample and its ratio to the fastest filter
+  bool wants_offset_removed() const override { return remove_offset; }
+  void finish(RunEnd &end) const override;
+};
+
+// {type: recording-stats}: statistics of the recordings' own data.
+struct RecordingStatsSink : Sink {
+  std::vector<std::string> stats;  // statistic ids
+  std::string out;                 // as MetricsSink's
+  bool print = true;
+  std::string group_by = "recording";
+  bool reads_every_recording() const override { return true; }
+  void finish(RunEnd &end) const override;
+};
+
+// {type: estimates}: each job's estimated quaternions, <dir>/<recording>/<filter>.csv.
+struct EstimatesSink : Sink {
+  std::string dir = "estimates";        // relative to the output folder
+  std::vector<std::string> recordings;  // name patterns (default: all)
+  void job(const Recording &r, const std::vector<Quat> &estimates, const std::string &label, const SinkRun &run,
+           std::vector<std::string> &files) const override;
+};
+
+// {type: series}: each job's errors over time, <dir>/<recording>/<filter>.csv, and the recording's own
+// data, <dir>/<recording>/recording.csv (the report's time plots).
+struct SeriesSink : Sink {
+  std::string dir = "series";
+  std::vector<std::string> recordings;
+  std::size_t every = 1;  // keep every n-th sample
+  void recording(const Recording &r, std::size_t index, const SinkRun &run,
+                 std::vector<std::string> &files) const override;
+  void job(const Recording &r, const std::vector<Quat> &estimates, const std::string &label, const SinkRun &run,
+           std::vector<std::string> &files) const override;
+};
+
+// {type: report}: the run as one HTML page (attitude/report/report.hpp), written after the tables.
+struct ReportSink : Sink {
+  std::string out = "report.html";  // relative to the output folder
+  bool after_tables() const override { return true; }
+  void finish(RunEnd &end) const override;
+};
+
 }  // namespace attitude

@@ -82,19 +82,9 @@ struct FilterSpec {
 
 struct SinkSpec {
   SourcePos pos;
-  std::string type;                  // "metrics" | "recording-stats" | "estimates" | "series" | "report"
-  std::vector<std::string> metrics;  // metrics: metric ids; recording-stats: statistic ids
-  std::string out;                   // metrics, recording-stats: base name of the table files (.csv, .md,
-                                     // .json), relative to the output folder; "" = printed only;
-                                     // report: the HTML file (default report.html), written last
-  std::string dir;                   // estimates, series: folder, relative to the output folder
-  bool print = true;                 // metrics, recording-stats: print the table on stdout
-  std::string group_by = "recording";  // metrics, recording-stats: recording | input | motion | device |
-                                       // platform | user | mag_perturbation | calibration | dataset
-  bool remove_offset = false;        // metrics: remove each job's mean earth-frame error before scoring
-  bool timing = false;               // metrics: add time per sample and its ratio to the fastest filter
-  std::vector<std::string> recordings;  // estimates, series: name patterns (default: all)
-  std::size_t every = 1;             // series: keep every n-th sample
+  std::string type;                  // its kind (attitude/experiment/kinds.hpp): metrics, recording-stats,
+                                     // estimates, series, report
+  std::shared_ptr<const Sink> sink;  // the kind's own options and behaviour, as it parsed them
 };
 
 struct Graph {

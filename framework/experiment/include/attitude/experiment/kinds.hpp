@@ -10,14 +10,19 @@
 #pragma once
 
 #include <attitude/core/recording.hpp>
+#include <attitude/core/rotation.hpp>
+#include <attitude/io/table_writer.hpp>
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace attitude {
 
+struct Graph;
 struct InputSpec;
+struct RunSummary;
 
 // The recordings one input designates in a run.
 class RecordingList {
@@ -40,7 +45,61 @@ class InputConfig {
                                               std::vector<std::string> &problems) const = 0;
 };
 
-// The registered input kinds' types, in registration order ("broad", "tyrex").
+// Where a run's sinks write, and which shard of the run this is.
+struct SinkRun {
+  std::string out_dir;
+  std::size_t shard = 0, shards = 1;
+};
+
+// A table a sink wrote: its files' path relative to the output folder, without the extension.
+struct RunTable {
+  std::string name;
+  Table table;
+};
+
+// The end of a run (or of a merge of shards): what the sinks finish from.
+struct RunEnd {
+  const Graph &graph;
+  RunSummary &summary;  // files written go to summary.files, failures to summary.problems
+  std::string out_dir;
+  std::function<void(const std::string &)> print;  // a table's text, for the run's log (may be empty)
+  std::vector<std::string> series_roots;           // further folders holding series files (a merge's shards)
+  std::vector<RunTable> tables = {};               // the tables the sinks wrote so far, in order
+  // The run's HTML report page (the report area's; the runner and `attitude merge` set it).
+  std::function<std::string(const RunEnd &)> html_report = {};
+};
+
+// A sink, as its kind parsed it (SinkSpec::sink). Const: one sink serves every job of the run, from any
+// worker thread or (isolated jobs) from a child process.
+class Sink {
+ public:
+  virtual ~Sink() = default;
+  // It needs every recording read on shard 0, whether a job of the shard reads it or not (its statistics).
+  virtual bool reads_every_recording() const { return false; }
+  // It needs each job's scores after removing the job's mean earth-frame error (JobResult::scores_offset_removed).
+  virtual bool wants_offset_removed() const { return false; }
+  // Recording `index` of the run was read. Files written go to `files`; throws Error on a write failure (a
+  // problem of the run, the recording's jobs still run).
+  virtual void recording(const Recording &r, std::size_t index, const SinkRun &run,
+                         std::vector<std::string> &files) const;
+  // A job finished: its estimates in the ground truth's frame (NaN where none), its filter label. Files
+  // written go to `files`; throws Error on a write failure (the job fails).
+  virtual void job(const Recording &r, const std::vector<Quat> &estimates, const std::string &label, const SinkRun &run,
+                   std::vector<std::string> &files) const;
+  // Finished after every other sink (it uses what they wrote: the report).
+  virtual bool after_tables() const { return false; }
+  // Every job has run (one unsharded, uninterrupted run, or a merge): tables, the report.
+  virtual void finish(RunEnd &end) const;
+};
+
+// Every sink's finish, in the graph's order, those after_tables() last.
+void finish_sinks(RunEnd &end);
+
+// The registered kinds' types, in registration order ("broad", "tyrex"; "metrics", ..., "report").
 std::vector<std::string> input_kind_names();
+std::vector<std::string> sink_kind_names();
+
+// A recording or filter label as a file name (letters, digits and -_.=, kept; anything else '_').
+std::string safe_name(std::string s);
 
 }  // namespace attitude

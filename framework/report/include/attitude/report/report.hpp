@@ -24,6 +24,7 @@ namespace attitude {
 
 struct Graph;
 struct RunSummary;
+struct RunEnd;
 
 struct ReportOptions {
   // The run's graph, when the caller has it (a run's report sink). Otherwise the graph file named in
@@ -46,9 +47,7 @@ std::string report_html(const std::string &dir, const ReportOptions &options = {
 // report_html(dir, options) written atomically to `out_file`.
 void write_report(const std::string &dir, const std::string &out_file, const ReportOptions &options = {});
 
-// Every report sink of the graph ({type: report, out: FILE}, FILE relative to out_dir), after the tables:
-// the files go to s.files, failures to s.problems. `series_roots` as in ReportOptions.
-void write_reports(const Graph &g, RunSummary &s, const std::string &out_dir,
-                   const std::vector<std::string> &series_roots = {});
+// The report page of a run as it ends (RunEnd::html_report, attitude/experiment/kinds.hpp).
+std::string report_html(const RunEnd &end);
 
 }  // namespace attitude

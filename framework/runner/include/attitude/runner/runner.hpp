@@ -54,6 +54,12 @@ Quat mean_error(const std::vector<Quat> &est, const std::vector<Quat> &truth, co
 // Runs the graph, writes run.json and the table sinks under the output folder, and returns the summary.
 RunSummary run_graph(const Graph &g, const RunOptions &options);
 
+// Every sink's end of a run (tables, then the report) over its summary: what `run_graph` does once every
+// job has run, and `attitude merge` over the merged shards (whose series files stay in `series_roots`).
+void finish_run(const Graph &g, RunSummary &s, const std::string &out_dir,
+                const std::function<void(const std::string &)> &print = {},
+                const std::vector<std::string> &series_roots = {});
+
 // The output folder a run with these options uses.
 std::string output_dir_of(const Graph &g, const RunOptions &options);
 
