@@ -121,6 +121,14 @@ std::string json_quote(const std::string &in) {
   return o + "\"";
 }
 
+std::string graph_hash(const Graph &g) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : g.text) h = (h ^ c) * 1099511628211ull;
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
 std::string run_to_json(const RunSummary &s) {
   std::ostringstream o;
   o << "{\n  \"format\": \"attitude-run/1\",\n  \"experiment\": " << json_quote(s.experiment)

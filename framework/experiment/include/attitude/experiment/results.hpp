@@ -61,6 +61,10 @@ struct RunSummary {
   bool ok() const { return problems.empty(); }
 };
 
+// The hash a run records of its graph (RunSummary::graph_hash): FNV-1a of the graph's text (bases merged),
+// 16 hex digits.
+std::string graph_hash(const Graph &g);
+
 std::string run_to_json(const RunSummary &s);
 // Reads a run.json; throws Error naming the file and what is wrong.
 RunSummary read_run_json(const std::string &path);

@@ -1,0 +1,80 @@
+// One run of a graph as its steps share it (runner.cpp holds run_graph, which calls them in order).
+#pragma once
+
+#include <attitude/experiment/graph.hpp>
+#include <attitude/experiment/kinds.hpp>
+#include <attitude/experiment/results.hpp>
+#include <attitude/runner/runner.hpp>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "workers.hpp"
+
+namespace attitude {
+
+// The parameter combinations of one filter spec: the cartesian product of every parameter's alternatives.
+struct ParamSet {
+  std::vector<std::pair<const att_param_desc *, std::vector<double>>> values;
+  std::vector<std::pair<std::string, std::string>> swept;  // key, label of the swept ones
+};
+
+// One recording to read: recording `index` of an input's list.
+struct InputItem {
+  const InputSpec *spec;
+  const RecordingList *list;
+  std::size_t index;
+  std::string name() const { return list->name(index); }
+};
+
+struct Job {
+  std::size_t index, filter_index, param_set, item;
+  const ParamSet *params;
+  std::string label;
+};
+
+struct Run {
+  Run(const Graph &graph, const RunOptions &options);
+  const Graph &g;
+  const RunOptions &opt;
+  std::string out_dir;
+  unsigned threads = 0;  // 0 = all cores
+  RunSummary sum;
+  SinkRun sink_run;
+  std::vector<std::unique_ptr<RecordingList>> lists;  // one per input
+  std::vector<InputItem> items;                       // every recording of the run, in input order
+  std::vector<std::vector<ParamSet>> sets;            // per filter
+  std::vector<Job> jobs;                              // this shard's
+  bool offset_removal = false;                        // a sink wants the scores without the mean error
+  std::mutex mutex;                                   // sum.files and sum.problems, written by workers
+  void tell(RunMessage kind, const std::string &text) const {
+    if (opt.log) opt.log(kind, text);
+  }
+};
+
+// 1. The recordings of every input, listed (not read), and their summaries' names (jobs.cpp).
+void list_recordings(Run &run);
+// 2. The jobs, filter x parameter set x recording; this shard's share by index (jobs.cpp).
+void enumerate_jobs(Run &run);
+// A job's result as far as it is known before it runs (jobs.cpp).
+void describe_job(const Run &run, const Job &job, JobResult &res);
+// 3. Which recordings this shard reads, and reading one: the detectors applied, its summary filled in,
+//    the sinks told (read.cpp).
+std::vector<uint8_t> recordings_needed(const Run &run);
+std::shared_ptr<const Recording> load_recording(Run &run, std::size_t i);
+// The jobs a previous, interrupted run of the same graph and shard finished, kept in run.sum.jobs (resume.cpp).
+std::vector<uint8_t> resume_jobs(Run &run);
+// 4. One job in this process: its result and the files its sinks wrote (execute.cpp).
+void execute_job(const Run &run, RecordingPool &pool, const Job &job, JobResult &res, std::vector<std::string> &files);
+// Every job not done, chunk by chunk, in this process or each in a child; which ones ran (schedule.cpp).
+std::vector<uint8_t> run_jobs(Run &run, RecordingPool &pool, const std::vector<uint8_t> &needed,
+                              const std::vector<uint8_t> &done);
+
+// Scoring (score.cpp): the estimates in the ground truth's frame, NaN where there is none; the QSF
+// detectors of an input applied to a recording.
+std::vector<Quat> estimates(const Recording &r, const std::vector<att_output> &outs);
+void apply_detectors(Recording &r, const std::vector<QsfDetector> &detectors);
+
+}  // namespace attitude
