@@ -11,7 +11,6 @@
 #include <set>
 
 #include "report_internal.hpp"
-#include <attitude/experiment/kinds.hpp>
 
 namespace attitude::report {
 namespace {
@@ -87,14 +86,6 @@ std::string anchor(const std::string &s) {
   return o;
 }
 
-std::string now_utc() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[40];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
-  return buf;
-}
 
 std::string dot(const std::string &color) {
   return "<span class=\"dot\" style=\"background:" + color + "\"></span>";
@@ -468,6 +459,15 @@ void recording_section(std::string &o, const ReportData &d, const RecordingSerie
 
 }  // namespace
 
+std::string now_utc() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
 std::string page(const ReportData &d, const ReportOptions &opt) {
   Palette palette(d.filter_labels);
   std::string o;
@@ -511,9 +511,8 @@ void write_report(const std::string &dir, const std::string &out_file, const Rep
 
 std::string report_html(const RunEnd &end) {
   ReportOptions o;
-  o.graph = &end.graph;
   o.series_roots = end.series_roots;
-  return report_html(end.out_dir, o);
+  return report::page(report::report_data_of(end, o), o);
 }
 
 }  // namespace attitude

@@ -23,15 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// FNV-1a, as the runner hashes the graph's text into run.json.
-std::string fnv1a(const std::string &s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 std::string read_whole(const std::string &path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw Error(path + ": cannot read: " + std::strerror(errno));
@@ -181,6 +172,48 @@ bool read_table(const std::string &path, TableFile &t) {
   return true;
 }
 
+namespace {
+
+void collect_filter_labels(ReportData &d) {
+  for (const auto &j : d.run.jobs)
+    if (std::find(d.filter_labels.begin(), d.filter_labels.end(), j.filter_label) == d.filter_labels.end())
+      d.filter_labels.push_back(j.filter_label);
+}
+
+// Series files: <root>/<series dir>/<recording>/{recording,<filter>}.csv, in the results folder or the others
+// given.
+void read_series_files(ReportData &d, const ReportOptions &opt) {
+  std::error_code ec;
+  std::string series_dir = opt.series_dir;
+  if (series_dir.empty() && d.graph)
+    for (const auto &s : d.graph->sinks)
+      if (const auto *series = dynamic_cast<const SeriesSink *>(s.sink.get())) series_dir = series->dir;
+  if (series_dir.empty()) series_dir = "series";
+  std::vector<std::string> roots = {d.dir};
+  roots.insert(roots.end(), opt.series_roots.begin(), opt.series_roots.end());
+  auto find = [&](const std::string &rec, const std::string &file) -> std::string {
+    for (const auto &r : roots) {
+      const fs::path p = fs::path(r) / series_dir / safe_name(rec) / file;
+      if (fs::is_regular_file(p, ec)) return p.string();
+    }
+    return {};
+  };
+  for (std::size_t i = 0; i < d.run.recordings.size(); ++i) {
+    const RecordingSummary &r = d.run.recordings[i];
+    if (!r.ok) continue;
+    RecordingSeries rs;
+    rs.recording = i;
+    if (const std::string p = find(r.name, "recording.csv"); !p.empty())
+      rs.data = std::make_unique<Series>(read_series(p));
+    for (const auto &label : d.filter_labels)
+      if (const std::string p = find(r.name, safe_name(label) + ".csv"); !p.empty())
+        rs.filters.emplace_back(label, read_series(p));
+    if (rs.data || !rs.filters.empty()) d.series.push_back(std::move(rs));
+  }
+}
+
+}  // namespace
+
 ReportData load_report_data(const std::string &dir, const ReportOptions &opt) {
   ReportData d;
   d.dir = dir;
@@ -191,9 +224,7 @@ ReportData load_report_data(const std::string &dir, const ReportOptions &opt) {
     throw Error(d.run_file + ": missing (not a results folder written by `attitude run`)");
   d.run = read_run_json(d.run_file);
   d.run_date = modification_time(d.run_file);
-  for (const auto &j : d.run.jobs)
-    if (std::find(d.filter_labels.begin(), d.filter_labels.end(), j.filter_label) == d.filter_labels.end())
-      d.filter_labels.push_back(j.filter_label);
+  collect_filter_labels(d);
 
   // The graph: the caller's, else the file run.json names if it has not changed since.
   if (opt.graph) {
@@ -201,7 +232,7 @@ ReportData load_report_data(const std::string &dir, const ReportOptions &opt) {
   } else {
     try {
       auto g = std::make_shared<Graph>(parse_graph(d.run.graph_path));
-      if (fnv1a(g->text) == d.run.graph_hash) {
+      if (graph_hash(*g) == d.run.graph_hash) {
         d.owned_graph = g;
         d.graph = g.get();
       } else {
@@ -224,34 +255,30 @@ ReportData load_report_data(const std::string &dir, const ReportOptions &opt) {
     d.tables.push_back(std::move(t));
   }
   std::sort(d.tables.begin(), d.tables.end(), table_before);
+  read_series_files(d, opt);
+  return d;
+}
 
-  // Series files: <root>/<series dir>/<recording>/{recording,<filter>}.csv, in this folder or the others given.
-  std::string series_dir = opt.series_dir;
-  if (series_dir.empty() && d.graph)
-    for (const auto &s : d.graph->sinks)
-      if (const auto *series = dynamic_cast<const SeriesSink *>(s.sink.get())) series_dir = series->dir;
-  if (series_dir.empty()) series_dir = "series";
-  std::vector<std::string> roots = {dir};
-  roots.insert(roots.end(), opt.series_roots.begin(), opt.series_roots.end());
-  auto find = [&](const std::string &rec, const std::string &file) -> std::string {
-    for (const auto &r : roots) {
-      const fs::path p = fs::path(r) / series_dir / safe_name(rec) / file;
-      if (fs::is_regular_file(p, ec)) return p.string();
-    }
-    return {};
-  };
-  for (std::size_t i = 0; i < d.run.recordings.size(); ++i) {
-    const RecordingSummary &r = d.run.recordings[i];
-    if (!r.ok) continue;
-    RecordingSeries rs;
-    rs.recording = i;
-    if (const std::string p = find(r.name, "recording.csv"); !p.empty())
-      rs.data = std::make_unique<Series>(read_series(p));
-    for (const auto &label : d.filter_labels)
-      if (const std::string p = find(r.name, safe_name(label) + ".csv"); !p.empty())
-        rs.filters.emplace_back(label, read_series(p));
-    if (rs.data || !rs.filters.empty()) d.series.push_back(std::move(rs));
+ReportData report_data_of(const RunEnd &end, const ReportOptions &opt) {
+  ReportData d;
+  d.dir = end.out_dir;
+  d.run_file = (fs::path(end.out_dir) / "run.json").string();
+  d.run = end.summary;
+  d.run_date = now_utc();  // the run's end
+  collect_filter_labels(d);
+  d.graph = &end.graph;
+  for (const RunTable &rt : end.tables) {
+    TableFile t;
+    t.path = (fs::path(end.out_dir) / (rt.name + ".json")).string();
+    t.name = rt.name;
+    t.title = rt.table.title;
+    t.columns = rt.table.columns;
+    t.rows = rt.table.rows;
+    for (auto &row : t.rows) row.resize(t.columns.size());  // as its .json file holds it
+    d.tables.push_back(std::move(t));
   }
+  std::sort(d.tables.begin(), d.tables.end(), table_before);
+  read_series_files(d, opt);
   return d;
 }
 

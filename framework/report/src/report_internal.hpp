@@ -7,6 +7,7 @@
 #pragma once
 
 #include <attitude/experiment/graph.hpp>
+#include <attitude/experiment/kinds.hpp>
 #include <attitude/experiment/results.hpp>
 #include <attitude/report/report.hpp>
 #include <cstdint>
@@ -139,7 +140,12 @@ struct ReportData {
   std::vector<std::string> filter_labels;  // in job order
 };
 
+// A results folder as written: run.json, the table .json files, the series files (`attitude report DIR`).
 ReportData load_report_data(const std::string &dir, const ReportOptions &options);
+// A run as it ends, from memory: its summary, graph and tables; the series sink's files (its time plots).
+ReportData report_data_of(const RunEnd &end, const ReportOptions &options);
+// The time now, UTC, to the minute.
+std::string now_utc();
 
 // Reads a series CSV whose header starts with t,scored; throws Error "<file>:<line>: ..." when malformed.
 Series read_series(const std::string &path);

@@ -1,8 +1,9 @@
 // A results folder as one self-contained HTML page.
 //
-// `attitude report DIR` and the graph sink {type: report, out: report.html} read what a run wrote under its
-// output folder (run.json, the table sinks' .json files, the series sink's CSV files) and write a single
-// HTML file that needs nothing else to be read: inline CSS, inline <svg> plots, no script, no font, image or
+// The graph sink {type: report, out: report.html} writes it from the run as it ends, in memory (its summary,
+// graph and tables; the series sink's CSV files for the time plots); `attitude report DIR` reads what a run
+// wrote under its output folder (run.json, the table sinks' .json files, the series files). Either writes a
+// single HTML file that needs nothing else to be read: inline CSS, inline <svg> plots, no script, no font, image or
 // style sheet from anywhere. The page holds:
 //   - a header: experiment, description, dates, the recordings with their properties, the filters with
 //     their parameters, the data sets' licenses and citations, and the run's problems if any;
