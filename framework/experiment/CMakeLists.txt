@@ -3,9 +3,20 @@
 # a header of an area it does not link is not on its include path).
 add_library(attitude_experiment STATIC
   src/graph.cpp
+  src/graph_kinds.cpp
+  src/graph_yaml.cpp
+  src/inputs/broad.cpp
+  src/inputs/tyrex.cpp
+  src/kinds.cpp
   src/provenance.cpp
   src/results.cpp
   src/selection.cpp
+  src/sinks/estimates.cpp
+  src/sinks/metrics.cpp
+  src/sinks/recording_stats.cpp
+  src/sinks/report.cpp
+  src/sinks/series.cpp
+  src/sinks/sink_common.cpp
 )
 # The version run.json records (attitude_version()).
 set_source_files_properties(src/provenance.cpp PROPERTIES COMPILE_DEFINITIONS ATTITUDE_VERSION_STRING="${PROJECT_VERSION}")

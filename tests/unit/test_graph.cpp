@@ -2,6 +2,7 @@
 #include "support.hpp"
 
 #include <attitude/core/error.hpp>
+#include <attitude/experiment/builtin_kinds.hpp>
 #include <attitude/experiment/graph.hpp>
 
 #include <catch2/catch.hpp>
@@ -41,7 +42,7 @@ TEST_CASE("a valid graph parses and resolves", "[graph]") {
   CHECK(g.filters[0].params[0].alternatives == std::vector<std::vector<double>>{{0.1}});
   CHECK(g.filters[0].params[1].alternatives == std::vector<std::vector<double>>{{1.0}});  // "half" = index 1
   CHECK(g.filters[1].name == "mahony");
-  CHECK(g.sinks[0].metrics == std::vector<std::string>{"total_rmse", "heading_rmse", "inclination_rmse", "qad_mean"});
+  CHECK(dynamic_cast<const MetricsSink &>(*g.sinks[0].sink).metrics == std::vector<std::string>{"total_rmse", "heading_rmse", "inclination_rmse", "qad_mean"});
 }
 
 TEST_CASE("syntax errors carry the position", "[graph]") {
@@ -131,7 +132,7 @@ inputs:
   - {type: broad, paths: ["${A}/x.mat", "${B}/y.mat", "${ATTITUDE_TEST_VAR}/z.mat"]}
 filters: [gyro]
 )", "g.yaml", "/graphs");
-  CHECK(g.inputs[0].paths == std::vector<std::string>{"/graphs/data/x.mat", "/from/env/y.mat", "/from/env/z.mat"});
+  CHECK(dynamic_cast<const BroadInput &>(*g.inputs[0].config).paths == std::vector<std::string>{"/graphs/data/x.mat", "/from/env/y.mat", "/from/env/z.mat"});
   const auto p = problems_of(R"(experiment: t
 inputs: [{type: broad, paths: "${NOPE_NOT_SET_ANYWHERE}/x.mat"}]
 filters: [gyro]
@@ -208,8 +209,10 @@ sinks:
   CHECK_THAT(p[0], Contains("sinks[0].select: expected a mapping {by: PROPERTY, metric: METRIC}"));
 
   Graph g = parse_graph_text(head + "    select: {by: group}\n", "g.yaml", "/graphs");
-  CHECK(g.sinks[0].select.by == "group");
-  CHECK(g.sinks[0].select.metric == "total_rmse");  // the sink's first metric
+  const auto *metrics = dynamic_cast<const MetricsSink *>(g.sinks[0].sink.get());
+  REQUIRE(metrics);
+  CHECK(metrics->select.by == "group");
+  CHECK(metrics->select.metric == "total_rmse");  // the sink's first metric
   // Two inputs: only what both provide.
   p = problems_of(R"(experiment: t
 inputs:

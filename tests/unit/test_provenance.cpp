@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <attitude/experiment/builtin_kinds.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/provenance.hpp>
 #include <attitude/experiment/results.hpp>
@@ -124,8 +125,8 @@ TEST_CASE("an unwritable output folder or a sink writing outside it fails before
   CHECK(bad[1].find("sinks[1].dir: '/abs'") != std::string::npos);
   CHECK(fs::is_directory(ok_dir));  // created
   CHECK(fs::is_empty(ok_dir));      // the probe removed
-  g.sinks[0].out = "sub/../fine";
-  g.sinks[1].dir = "estimates";
+  std::const_pointer_cast<MetricsSink>(std::dynamic_pointer_cast<const MetricsSink>(g.sinks[0].sink))->out = "sub/../fine";
+  std::const_pointer_cast<EstimatesSink>(std::dynamic_pointer_cast<const EstimatesSink>(g.sinks[1].sink))->dir = "estimates";
   CHECK(check_output_dir(g, ok_dir).empty());
   const auto nope = check_output_dir(g, "/proc/attitude-nope");
   REQUIRE(nope.size() == 1);

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/synthetic.hpp>
+#include <attitude/experiment/builtin_kinds.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/results.hpp>
 #include <attitude/io/text_reader.hpp>
@@ -543,8 +544,8 @@ TEST_CASE("the report sink: parsed with its default, and written by attitude mer
     const Graph g = parse_graph(p);
     REQUIRE(g.sinks.size() == 2);
     CHECK(g.sinks[0].type == "report");
-    CHECK(g.sinks[0].out == "report.html");
-    CHECK(g.sinks[1].out == "sub/r.html");
+    CHECK(dynamic_cast<const ReportSink &>(*g.sinks[0].sink).out == "report.html");
+    CHECK(dynamic_cast<const ReportSink &>(*g.sinks[1].sink).out == "sub/r.html");
     std::ofstream(p) << "experiment: x\ninputs: [{type: broad, paths: [a.csv]}]\nfilters: [gyro]\n"
                         "sinks:\n  - {type: report, dir: x}\n";
     CHECK_THROWS_WITH(parse_graph(p), Contains("g.yaml:5") && Contains("dir"));
@@ -600,6 +601,7 @@ TEST_CASE("the report draws each filter's in-sample against its out-of-fold scor
   }
   // The madgwick sweep's out-of-fold score is at least its in-sample one (chosen without the fold).
   CHECK(std::strtod(t.rows[1][2].c_str(), nullptr) >= std::strtod(t.rows[1][3].c_str(), nullptr));
+}
 
 TEST_CASE("more than 4 filters in a time plot become small multiples on one shared y range", "[report]") {
   const std::string trial = test::source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";

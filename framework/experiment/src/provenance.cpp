@@ -39,7 +39,7 @@ std::string absolute(const std::string &path) {
 
 // The values of one parameter set: the written ones (by descriptor) from `chosen`, defaults for the rest.
 std::vector<std::pair<std::string, std::string>> resolved(const att_filter_desc &d,
-                                                          const std::vector<const ParamSpec *> &spec,
+                                                          const std::vector<const ParamSetting *> &spec,
                                                           const std::vector<std::size_t> &chosen) {
   std::vector<std::pair<std::string, std::string>> out;
   for (uint32_t k = 0; k < d.param_count; ++k) {
@@ -99,7 +99,7 @@ std::vector<FilterProvenance> filter_provenance(const Graph &g) {
     p.frame = f.frame == ATT_FRAME_NED ? "ned" : "enu";
     p.gated = f.gated;
     if (f.entry.desc) {
-      std::vector<const ParamSpec *> spec;
+      std::vector<const ParamSetting *> spec;
       for (const auto &ps : f.params) spec.push_back(&ps);
       // Odometer over the alternatives, the last parameter fastest (the runner's param_sets order).
       std::vector<std::size_t> chosen(spec.size(), 0);

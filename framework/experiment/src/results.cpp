@@ -98,249 +98,6 @@ JobResult job_from(const YAML::Node &j) {
   return x;
 }
 
-std::string group_value(const RunSummary &s, const JobResult &j, const std::string &by) {
-  const RecordingSummary &r = s.recordings.at(j.recording_index);
-  if (by == "recording") return r.name;
-  if (by == "input") return r.input;
-  const auto it = r.info.find(by);
-  return it == r.info.end() ? std::string("-") : it->second;
-}
-
-struct Cell {
-  double sum = 0;
-  std::size_t n = 0;
-  bool partial = false;  // a job of the cell failed
-  std::string text() const { return n ? fmt(sum / static_cast<double>(n)) + (partial ? "*" : "") : "-"; }
-};
-
-const Scores &scores_of(const JobResult &j, const SinkSpec &sink) { return sink.remove_offset ? j.scores_offset_removed : j.scores; }
-
-double us_per_sample(const JobResult &j) { return j.samples ? j.seconds / static_cast<double>(j.samples) * 1e6 : 0.0; }
-
-// Filter labels in job order.
-std::vector<std::string> labels_in_order(const RunSummary &s) {
-  std::vector<std::string> v;
-  for (const auto &j : s.jobs)
-    if (std::find(v.begin(), v.end(), j.filter_label) == v.end()) v.push_back(j.filter_label);
-  return v;
-}
-
-Table metrics_table(const Graph &g, const SinkSpec &sink, const RunSummary &s) {
-  Table t;
-  std::size_t ok_recs = 0;
-  for (const auto &r : s.recordings) ok_recs += r.ok ? 1 : 0;
-  t.title = g.experiment + ": " + std::to_string(ok_recs) + " recording(s), errors in degrees" +
-            (sink.remove_offset ? " (each filter's mean error removed)" : "") +
-            (sink.group_by == "recording" ? "" : ", mean over the recordings of each " + sink.group_by);
-  t.columns = {"filter", sink.group_by};
-  t.numeric = {false, false};
-  for (const auto &m : sink.metrics) {
-    t.columns.push_back(find_metric(m)->header);
-    t.numeric.push_back(true);
-  }
-  if (sink.timing) {
-    t.columns.insert(t.columns.end(), {"us/sample", "relative"});
-    t.numeric.insert(t.numeric.end(), {true, true});
-  }
-  t.columns.push_back(sink.group_by == "recording" ? "n" : "recordings");
-  t.numeric.push_back(true);
-
-  // Time per sample of each filter label over all its jobs, for the "relative" column.
-  std::map<std::string, Cell> label_time;
-  for (const auto &j : s.jobs)
-    if (j.ok && j.samples) {
-      label_time[j.filter_label].sum += us_per_sample(j);
-      label_time[j.filter_label].n += 1;
-    }
-  double fastest = std::numeric_limits<double>::infinity();
-  for (const auto &[l, c] : label_time) fastest = std::min(fastest, c.sum / static_cast<double>(c.n));
-
-  for (const std::string &label : labels_in_order(s)) {
-    std::vector<const JobResult *> jobs;
-    for (const auto &j : s.jobs)
-      if (j.filter_label == label) jobs.push_back(&j);
-    // Groups in order of appearance.
-    std::vector<std::string> groups;
-    for (const auto *j : jobs) {
-      const std::string gv = group_value(s, *j, sink.group_by);
-      if (std::find(groups.begin(), groups.end(), gv) == groups.end()) groups.push_back(gv);
-    }
-    auto row_for = [&](const std::string &name, const std::vector<const JobResult *> &members, bool single) {
-      std::vector<std::string> row = {label, name};
-      for (const auto &m : sink.metrics) {
-        Cell c;
-        for (const auto *j : members) {
-          const Scores &sc = scores_of(*j, sink);
-          if (j->ok && sc.n) {
-            c.sum += sc.*(find_metric(m)->field);
-            ++c.n;
-          } else {
-            c.partial = true;
-          }
-        }
-        if (single) row.push_back(members[0]->ok ? (scores_of(*members[0], sink).n ? fmt(c.sum) : "nan") : "FAILED");
-        else row.push_back(c.text());
-      }
-      if (sink.timing) {
-        Cell c;
-        for (const auto *j : members)
-          if (j->ok && j->samples) {
-            c.sum += us_per_sample(*j);
-            ++c.n;
-          }
-        row.push_back(c.n ? fmt(c.sum / static_cast<double>(c.n), 3) : "-");
-        row.push_back(c.n && fastest > 0 ? fmt(c.sum / static_cast<double>(c.n) / fastest, 2) : "-");
-      }
-      std::size_t ok = 0;
-      for (const auto *j : members) ok += j->ok ? 1 : 0;
-      row.push_back(single ? std::to_string(scores_of(*members[0], sink).n) : std::to_string(ok));
-      return row;
-    };
-    for (const std::string &gv : groups) {
-      std::vector<const JobResult *> members;
-      for (const auto *j : jobs)
-        if (group_value(s, *j, sink.group_by) == gv) members.push_back(j);
-      t.rows.push_back(row_for(gv, members, sink.group_by == "recording" && members.size() == 1));
-    }
-    if (groups.size() > 1) t.rows.push_back(row_for("mean (" + std::to_string(jobs.size()) + ")", jobs, false));
-  }
-  return t;
-}
-
-// Per filter with several parameter sets: the mean of every metric over the recordings, and the best set
-// (lowest first metric), as BROAD's trial-agnostic good parameters (TAGP).
-Table sweep_table(const Graph &g, const SinkSpec &sink, const RunSummary &s, std::vector<std::string> &best_lines) {
-  Table t;
-  t.title = g.experiment + ": parameter sweep, mean over recordings (best set first metric: *)";
-  t.columns = {"filter", "parameters"};
-  t.numeric = {false, false};
-  for (const auto &m : sink.metrics) {
-    t.columns.push_back(find_metric(m)->header);
-    t.numeric.push_back(true);
-  }
-  t.columns.push_back("recordings");
-  t.numeric.push_back(true);
-  for (std::size_t fi = 0; fi < g.filters.size(); ++fi) {
-    std::map<std::size_t, std::vector<const JobResult *>> sets;
-    for (const auto &j : s.jobs)
-      if (j.filter_index == fi) sets[j.param_set].push_back(&j);
-    if (sets.size() < 2) continue;
-    double best = std::numeric_limits<double>::infinity();
-    std::size_t best_set = 0, first_row = t.rows.size();
-    std::vector<std::size_t> row_set;
-    for (const auto &[ps, jobs] : sets) {
-      std::string params;
-      for (const auto &[k, v] : jobs[0]->param_labels) params += (params.empty() ? "" : ",") + k + "=" + v;
-      std::vector<std::string> row = {g.filters[fi].name, params};
-      bool complete = true;
-      double first_metric = std::numeric_limits<double>::infinity();
-      for (std::size_t m = 0; m < sink.metrics.size(); ++m) {
-        Cell c;
-        for (const auto *j : jobs) {
-          const Scores &sc = scores_of(*j, sink);
-          if (j->ok && sc.n) {
-            c.sum += sc.*(find_metric(sink.metrics[m])->field);
-            ++c.n;
-          } else {
-            c.partial = true;
-            complete = false;
-          }
-        }
-        if (m == 0 && c.n) first_metric = c.sum / static_cast<double>(c.n);
-        row.push_back(c.text());
-      }
-      std::size_t ok = 0;
-      for (const auto *j : jobs) ok += j->ok ? 1 : 0;
-      row.push_back(std::to_string(ok));
-      if (complete && first_metric < best) {
-        best = first_metric;
-        best_set = ps;
-      }
-      t.rows.push_back(row);
-      row_set.push_back(ps);
-    }
-    for (std::size_t r = 0; r < row_set.size(); ++r)
-      if (row_set[r] == best_set && std::isfinite(best)) {
-        t.rows[first_row + r][1] += " *";
-        best_lines.push_back("best " + g.filters[fi].name + ": " + t.rows[first_row + r][1].substr(0, t.rows[first_row + r][1].size() - 2) +
-                             " (" + t.columns[2] + " " + fmt(best) + ")");
-      }
-  }
-  return t;
-}
-
-Table recording_stats_table(const Graph &g, const SinkSpec &sink, const RunSummary &s) {
-  Table t;
-  t.title = g.experiment + ": recording statistics" +
-            (sink.group_by == "recording" ? "" : ", mean over the recordings of each " + sink.group_by);
-  t.columns = {sink.group_by};
-  t.numeric = {false};
-  for (const auto &id : sink.metrics) {
-    t.columns.push_back(find_recording_stat(id)->header);
-    t.numeric.push_back(true);
-  }
-  t.columns.push_back("recordings");
-  t.numeric.push_back(true);
-  std::vector<std::string> groups;
-  std::map<std::string, std::vector<const RecordingSummary *>> members;
-  for (const auto &r : s.recordings) {
-    if (!r.ok) continue;
-    std::string gv = sink.group_by == "recording" ? r.name : sink.group_by == "input" ? r.input : "-";
-    if (sink.group_by != "recording" && sink.group_by != "input")
-      if (auto it = r.info.find(sink.group_by); it != r.info.end()) gv = it->second;
-    if (!members.count(gv)) groups.push_back(gv);
-    members[gv].push_back(&r);
-  }
-  for (const auto &gv : groups) {
-    std::vector<std::string> row = {gv};
-    for (const auto &id : sink.metrics) {
-      double sum = 0;
-      for (const auto *r : members[gv]) sum += r->stats.*(find_recording_stat(id)->field);
-      row.push_back(fmt(sum / static_cast<double>(members[gv].size())));
-    }
-    row.push_back(std::to_string(members[gv].size()));
-    t.rows.push_back(row);
-  }
-  return t;
-}
-
-void emit(const Table &t, const SinkSpec &sink, const std::string &suffix, RunSummary &s, const std::string &out_dir,
-          const std::function<void(const std::string &)> &print) {
-  if (sink.print && print) print(t.to_text());
-  if (sink.out.empty()) return;
-  std::string base = sink.out;
-  for (const char *ext : {".csv", ".md", ".json"})
-    if (base.size() > std::strlen(ext) && base.compare(base.size() - std::strlen(ext), std::strlen(ext), ext) == 0)
-      base.resize(base.size() - std::strlen(ext));
-  base = (fs::path(out_dir) / (base + suffix)).string();
-  try {
-    write_file_atomic(base + ".csv", t.to_csv());
-    write_file_atomic(base + ".md", t.to_markdown());
-    write_file_atomic(base + ".json", t.to_json());
-    for (const char *ext : {".csv", ".md", ".json"}) s.files.push_back(base + ext);
-  } catch (const std::exception &e) {
-    s.problems.push_back(e.what());
-  }
-}
-
-// A metrics sink's cross-validated selection: <out>-selection (per filter, every fold) and <out>-cv (the
-// filters compared by their out-of-fold scores).
-void emit_selection(const Graph &g, const SinkSpec &sink, RunSummary &s, const std::string &out_dir,
-                    const std::function<void(const std::string &)> &print) {
-  std::vector<std::string> names;
-  for (const auto &f : g.filters) names.push_back(f.name);
-  std::vector<FilterSelection> sel;
-  try {
-    sel = cross_validate(s, names, sink.select);
-  } catch (const std::exception &e) {
-    s.problems.push_back(e.what());
-    if (print) print(std::string(e.what()) + "\n");
-    return;
-  }
-  emit(selection_table(g.experiment, sel, sink.select), sink, "-selection", s, out_dir, print);
-  emit(selection_comparison_table(g.experiment, sel, sink.select), sink, "-cv", s, out_dir, print);
-}
-
 }  // namespace
 
 std::string json_quote(const std::string &in) {
@@ -363,6 +120,16 @@ std::string json_quote(const std::string &in) {
     }
   }
   return o + "\"";
+}
+
+std::string graph_hash(const Graph &g) { return text_hash(g.text); }
+
+std::string text_hash(const std::string &text) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 std::string run_to_json(const RunSummary &s) {
@@ -533,24 +300,9 @@ RunSummary merge_runs(const std::vector<RunSummary> &shards, const std::vector<s
 
 void write_tables(const Graph &g, RunSummary &s, const std::string &out_dir,
                   const std::function<void(const std::string &)> &print) {
-  for (const auto &sink : g.sinks) {
-    if (sink.type == "metrics") {
-      emit(metrics_table(g, sink, s), sink, "", s, out_dir, print);
-      std::vector<std::string> best;
-      const Table sw = sweep_table(g, sink, s, best);
-      if (!sw.rows.empty()) {
-        emit(sw, sink, "-sweep", s, out_dir, print);
-        if (sink.print && print && !best.empty()) {
-          std::string lines;
-          for (const auto &b : best) lines += b + "\n";
-          print(lines);
-        }
-      }
-      if (!sink.select.by.empty()) emit_selection(g, sink, s, out_dir, print);
-    } else if (sink.type == "recording-stats") {
-      emit(recording_stats_table(g, sink, s), sink, "", s, out_dir, print);
-    }
-  }
+  RunEnd end{g, s, out_dir, print, {}};
+  for (const auto &sink : g.sinks)
+    if (!sink.sink->after_tables()) sink.sink->finish(end);
 }
 
 }  // namespace attitude

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <attitude/core/error.hpp>
+#include <attitude/experiment/builtin_kinds.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/selection.hpp>
 #include <cmath>
@@ -120,12 +121,13 @@ std::string fold_of(const RecordingSummary &r, const std::string &by) {
 
 std::vector<SelectionRecord> selection_records(const Graph &g, const RunSummary &s) {
   std::vector<SelectionRecord> out;
-  for (const SinkSpec &sink : g.sinks) {
-    if (sink.type != "metrics" || sink.select.by.empty()) continue;
+  for (const SinkSpec &spec : g.sinks) {
+    const auto *sink = dynamic_cast<const MetricsSink *>(spec.sink.get());
+    if (!sink || sink->select.by.empty()) continue;
     SelectionRecord rec;
-    rec.by = sink.select.by;
-    rec.metric = sink.select.metric;
-    rec.offset_removed = sink.select.offset_removed;
+    rec.by = sink->select.by;
+    rec.metric = sink->select.metric;
+    rec.offset_removed = sink->select.offset_removed;
     try {
       for (const RecordingSummary &r : s.recordings) {
         if (!r.ok) continue;

@@ -89,14 +89,6 @@ std::string anchor(const std::string &s) {
   return o;
 }
 
-std::string now_utc() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[40];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
-  return buf;
-}
 
 std::string dot(const std::string &color) {
   return "<span class=\"dot\" style=\"background:" + color + "\"></span>";
@@ -524,6 +516,15 @@ void recording_section(std::string &o, const ReportData &d, const RecordingSerie
 
 }  // namespace
 
+std::string now_utc() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M UTC", &tm);
+  return buf;
+}
+
 std::string page(const ReportData &d, const ReportOptions &opt) {
   Palette palette(d.filter_labels);
   std::string o;
@@ -566,21 +567,10 @@ void write_report(const std::string &dir, const std::string &out_file, const Rep
   write_file_atomic(out_file, report_html(dir, options));
 }
 
-void write_reports(const Graph &g, RunSummary &s, const std::string &out_dir,
-                   const std::vector<std::string> &series_roots) {
-  for (const auto &sink : g.sinks) {
-    if (sink.type != "report") continue;
-    const std::string path = (std::filesystem::path(out_dir) / (sink.out.empty() ? "report.html" : sink.out)).string();
-    try {
-      ReportOptions o;
-      o.graph = &g;
-      o.series_roots = series_roots;
-      write_report(out_dir, path, o);
-      s.files.push_back(path);
-    } catch (const std::exception &e) {
-      s.problems.push_back(std::string("report: ") + e.what());
-    }
-  }
+std::string report_html(const RunEnd &end) {
+  ReportOptions o;
+  o.series_roots = end.series_roots;
+  return report::page(report::report_data_of(end, o), o);
 }
 
 }  // namespace attitude

@@ -38,7 +38,7 @@ std::vector<std::string> check_output_dir(const Graph &g, const std::string &out
   std::vector<std::string> problems;
   for (std::size_t i = 0; i < g.sinks.size(); ++i) {
     const SinkSpec &s = g.sinks[i];
-    for (const auto &[field, value] : {std::pair<const char *, const std::string &>{"out", s.out}, {"dir", s.dir}})
+    for (const auto &[field, value] : s.sink->output_paths())
       if (!stays_inside(value))
         problems.push_back(s.pos.str() + ": sinks[" + std::to_string(i) + "]." + field + ": '" + value +
                            "' would be written outside the output folder (a path inside it expected)");

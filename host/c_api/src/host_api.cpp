@@ -70,8 +70,6 @@ using attitude::format_number;
 using attitude::PluginLibrary;
 using attitude::PluginRegistry;
 
-}
-
 // " (did you mean 'x'?)" for the closest of `names` to `s`, or "".
 std::string did_you_mean(const std::string &s, const std::vector<std::string> &names) {
   const std::vector<std::string> similar = attitude::similar_names(s, names);

@@ -12,9 +12,10 @@
 #include <attitude/hosting/gate.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
 #include <attitude/sensors/qsf.hpp>
-#include <attitude/smartphone/pipeline.hpp>
+#include <attitude/experiment/kinds.hpp>
 
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,11 +40,9 @@ struct SourcePos {
 struct InputSpec {
   SourcePos pos;
   std::string name;
-  std::string type;                   // "broad" | "tyrex"
-  std::vector<std::string> paths;     // broad: glob patterns, variables substituted
-  std::vector<std::string> fallback;  // broad: used when `paths` match no file
-  TyrexOptions tyrex;                 // tyrex: root, selection, rate, calibration, ...
-  std::vector<QsfDetector> detectors; // QSF detectors run on every recording of this input
+  std::string type;                           // its kind (attitude/experiment/kinds.hpp): broad, tyrex
+  std::vector<QsfDetector> detectors;         // QSF detectors run on every recording of this input
+  std::shared_ptr<const InputConfig> config;  // the kind's own options, as it parsed them
 };
 
 // A parameter value as written in YAML, before the plugin's descriptor gives it a type and count.
@@ -87,22 +86,9 @@ struct FilterSpec {
 
 struct SinkSpec {
   SourcePos pos;
-  std::string type;                  // "metrics" | "recording-stats" | "estimates" | "series" | "report"
-  std::vector<std::string> metrics;  // metrics: metric ids; recording-stats: statistic ids
-  std::string out;                   // metrics, recording-stats: base name of the table files (.csv, .md,
-                                     // .json), relative to the output folder; "" = printed only;
-                                     // report: the HTML file (default report.html), written last
-  std::string dir;                   // estimates, series: folder, relative to the output folder
-  bool print = true;                 // metrics, recording-stats: print the table on stdout
-  std::string group_by = "recording";  // metrics, recording-stats: recording | input | motion | device |
-                                       // platform | user | mag_perturbation | calibration | dataset
-  bool remove_offset = false;        // metrics: remove each job's mean earth-frame error before scoring
-  bool timing = false;               // metrics: add time per sample and its ratio to the fastest filter
-  std::vector<std::string> recordings;  // estimates, series: name patterns (default: all)
-  std::size_t every = 1;             // series: keep every n-th sample
-  // metrics: cross-validated choice of each filter's parameter set (select: {by, metric}); empty `by` = none.
-  // The sink then also writes <out>-selection and <out>-cv tables (attitude/experiment/selection.hpp).
-  SelectionRule select;
+  std::string type;                  // its kind (attitude/experiment/kinds.hpp): metrics, recording-stats,
+                                     // estimates, series, report
+  std::shared_ptr<const Sink> sink;  // the kind's own options and behaviour, as it parsed them
 };
 
 struct Graph {

@@ -1,8 +1,9 @@
 // A results folder as one self-contained HTML page.
 //
-// `attitude report DIR` and the graph sink {type: report, out: report.html} read what a run wrote under its
-// output folder (run.json, the table sinks' .json files, the series sink's CSV files) and write a single
-// HTML file that needs nothing else to be read: inline CSS, inline <svg> plots, no script, no font, image or
+// The graph sink {type: report, out: report.html} writes it from the run as it ends, in memory (its summary,
+// graph and tables; the series sink's CSV files for the time plots); `attitude report DIR` reads what a run
+// wrote under its output folder (run.json, the table sinks' .json files, the series files). Either writes a
+// single HTML file that needs nothing else to be read: inline CSS, inline <svg> plots, no script, no font, image or
 // style sheet from anywhere. The page holds:
 //   - a header: experiment, description, dates, the recordings with their properties, the filters with
 //     their parameters, the data sets' licenses and citations, and the run's problems if any;
@@ -24,6 +25,7 @@ namespace attitude {
 
 struct Graph;
 struct RunSummary;
+struct RunEnd;
 
 struct ReportOptions {
   // The run's graph, when the caller has it (a run's report sink). Otherwise the graph file named in
@@ -46,9 +48,7 @@ std::string report_html(const std::string &dir, const ReportOptions &options = {
 // report_html(dir, options) written atomically to `out_file`.
 void write_report(const std::string &dir, const std::string &out_file, const ReportOptions &options = {});
 
-// Every report sink of the graph ({type: report, out: FILE}, FILE relative to out_dir), after the tables:
-// the files go to s.files, failures to s.problems. `series_roots` as in ReportOptions.
-void write_reports(const Graph &g, RunSummary &s, const std::string &out_dir,
-                   const std::vector<std::string> &series_roots = {});
+// The report page of a run as it ends (RunEnd::html_report, attitude/experiment/kinds.hpp).
+std::string report_html(const RunEnd &end);
 
 }  // namespace attitude

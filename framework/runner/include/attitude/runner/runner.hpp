@@ -44,12 +44,6 @@ struct RunOptions {
   const std::atomic<bool> *interrupt = nullptr;  // set (e.g. by SIGINT): start no new job; finished ones are kept
 };
 
-// Files an input spec designates (globs expanded, sorted, fallback applied); notices go to `notices`.
-std::vector<std::string> input_files(const InputSpec &in, std::vector<std::string> &notices);
-
-// Reads one recording of the given input type; throws Error naming the file.
-Recording read_input(const std::string &type, const std::string &path);
-
 // Statistics of a recording's data over its scored samples.
 RecordingStats recording_stats(const Recording &r);
 
@@ -59,6 +53,12 @@ Quat mean_error(const std::vector<Quat> &est, const std::vector<Quat> &truth, co
 
 // Runs the graph, writes run.json and the table sinks under the output folder, and returns the summary.
 RunSummary run_graph(const Graph &g, const RunOptions &options);
+
+// Every sink's end of a run (tables, then the report) over its summary: what `run_graph` does once every
+// job has run, and `attitude merge` over the merged shards (whose series files stay in `series_roots`).
+void finish_run(const Graph &g, RunSummary &s, const std::string &out_dir,
+                const std::function<void(const std::string &)> &print = {},
+                const std::vector<std::string> &series_roots = {});
 
 // The output folder a run with these options uses.
 std::string output_dir_of(const Graph &g, const RunOptions &options);
