@@ -54,7 +54,9 @@
 // allocation in update()). A non-finite or non-PSD P is reset to P₀ (ATT_ST_RECOVERED); P is capped at the
 // trace of a uniformly random attitude (I₄/4, trace 1), beyond which it carries no meaning.
 #define EIGEN_NO_MALLOC  // any heap allocation by Eigen in this file is a bug (asserted in debug builds)
+#include <attitude/plugin_eigen.hpp>
 #include <attitude/plugin_math.hpp>
+#include <attitude/plugin_quaternion_kf.hpp>
 #include <attitude/plugin_sdk.hpp>
 
 #include <Eigen/Cholesky>
@@ -68,14 +70,10 @@
 namespace {
 
 using namespace attitude;
+using namespace attitude::pe;
 using pm::Q;
 using pm::V3;
-using Vec3 = Eigen::Matrix<double, 3, 1>;
-using Vec4 = Eigen::Matrix<double, 4, 1>;
-using Mat4 = Eigen::Matrix<double, 4, 4>;
-using Mat43 = Eigen::Matrix<double, 4, 3>;
-using Mat34 = Eigen::Matrix<double, 3, 4>;
-using Mat3 = Eigen::Matrix<double, 3, 3>;
+using sdk::QuaternionKf;
 
 enum class Propagation : int { kFirstOrder = 0, kExact = 1, kFirstOrderRaw = 2 };
 enum class Jacobian : int { kShort = 0, kLong = 1 };
@@ -90,35 +88,6 @@ struct Params {
   Jacobian jacobian;
   Residual residual;
 };
-
-constexpr double kMaxTrace = 1.0;  // trace of the covariance of a uniformly random unit quaternion
-
-inline Vec4 vec4(const Q &q) { return Vec4(q.w, q.x, q.y, q.z); }
-inline Q quat(const Vec4 &v) { return {v[0], v[1], v[2], v[3]}; }
-inline Vec3 ev(const V3 &v) { return Vec3(v.x, v.y, v.z); }
-inline Mat3 skew(const Vec3 &v) {
-  Mat3 m;
-  m << 0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0;
-  return m;
-}
-// q ⊗ p = C(p) q.
-inline Mat4 right_matrix(const Q &p) {
-  Mat4 m;
-  m << p.w, -p.x, -p.y, -p.z,  //
-      p.x, p.w, p.z, -p.y,     //
-      p.y, -p.z, p.w, p.x,     //
-      p.z, p.y, -p.x, p.w;
-  return m;
-}
-// [0, v] ⊗ q = Ψ(q) v.
-inline Mat43 psi(const Q &q) {
-  Mat43 m;
-  m << -q.x, -q.y, -q.z,  //
-      q.w, q.z, -q.y,     //
-      -q.z, q.w, q.x,     //
-      q.y, -q.x, q.w;
-  return m;
-}
 
 // J_SE(q, v) = ∂(R(q) v)/∂q, long or short form (see the header).
 inline Mat34 jacobian_se(const Vec4 &q, const Vec3 &v, Jacobian form) {
@@ -136,21 +105,6 @@ inline Mat34 jacobian_es(const Vec4 &q, const Vec3 &v, Jacobian form) {
   Mat34 j = jacobian_se(qc, v, form);
   j.rightCols<3>() *= -1.0;
   return j;
-}
-
-// Finite, positive semi-definite (to rounding) and not beyond the meaningful size.
-inline bool healthy(const Mat4 &P) {
-  if (!P.allFinite()) return false;
-  const double tr = P.trace();
-  if (!(tr > 0.0) || tr > 1.0001 * kMaxTrace) return false;
-  const Eigen::LLT<Mat4> llt(P + (1e-12 * tr) * Mat4::Identity());
-  return llt.info() == Eigen::Success;
-}
-
-// The unit earth-field direction [0, cos(dip), -sin(dip)] (ENU) with the dip between a and m.
-inline V3 dip_reference(V3 a, V3 m) {
-  const double s = std::clamp(-pm::dot(pm::normalized(a), pm::normalized(m)), -1.0, 1.0);  // sin(dip)
-  return {0.0, std::sqrt(1.0 - s * s), -s};
 }
 
 // [1, ½ dt ω] normalised without overflow (any finite ω).
@@ -202,64 +156,24 @@ class Ekf {
     };
   }
 
-  // Everything that evolves (trivially copyable: the SDK saves and restores it).
-  struct State {
-    Q q;                       // q_enu_from_body, unit
-    std::array<double, 16> P;  // 4x4 quaternion covariance, column-major
-    V3 m_ref;                  // unit earth-field direction, ENU
-    bool has_attitude;
-    bool has_mag_ref;
-  } state{};
+  QuaternionKf::State state{};  // q, P, m_ref (saved and restored by the SDK)
 
-  explicit Ekf(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
+  explicit Ekf(const sdk::CreateContext &ctx) : kf_(ctx.world_frame) {}
 
-  void initialize(const Params &p, const sdk::Init &init) {
-    state = State{};
-    init_ = init;
-    if (init.has_mag_ref) {
-      V3 m = pm::normalized(pm::v3(init.mag_ref));
-      if (frame_ == ATT_FRAME_NED) m = pm::rotate(pm::conj(pm::q_ned_from_enu()), m);
-      state.m_ref = m;
-      state.has_mag_ref = true;
-    }
-    if (init.has_attitude) start(p, to_enu(pm::q4(init.q0)));
-  }
+  void initialize(const Params &p, const sdk::Init &init) { kf_.initialize(state, p.p0, init); }
 
   void update(const Params &p, const sdk::Sample &s, att_output &out) {
     const att_sample &r = *s.raw;
-    const bool gyro_ok = sdk::usable_gyro(r) && std::isfinite(sdk::norm3(r.gyro));
-    const bool acc_ok = sdk::usable(r, ATT_S_ACCEL, r.accel);
-    const bool mag_ok = sdk::usable(r, ATT_S_MAG, r.mag);
-    out.status = sdk::skipped_bits(gyro_ok, acc_ok, mag_ok);
-
-    if (!state.has_attitude) {
-      // First attitude from the first accelerometer + magnetometer sample (TRIAD), or from the accelerometer
-      // alone when the stream carries no magnetometer at all.
-      Q q0;
-      const bool ok = (acc_ok && mag_ok) ? pm::triad(pm::v3(r.accel), pm::v3(r.mag), ATT_FRAME_ENU, q0)
-                      : (acc_ok && !(r.valid & ATT_S_MAG)) ? pm::tilt(pm::v3(r.accel), ATT_FRAME_ENU, q0)
-                                                          : false;
-      if (!ok) {
-        out.status |= ATT_ST_UNINITIALIZED;
-        return;
-      }
-      start(p, q0);
-      if (acc_ok && mag_ok && !state.has_mag_ref) set_mag_ref(pm::v3(r.accel), pm::v3(r.mag));
-      write(out);
-      return;
-    }
-    if (acc_ok && mag_ok && !state.has_mag_ref) set_mag_ref(pm::v3(r.accel), pm::v3(r.mag));
-    const bool use_mag = mag_ok && state.has_mag_ref;
-    if (mag_ok && !use_mag) out.status |= ATT_ST_MAG_SKIPPED;  // no reference field yet
-
+    const QuaternionKf::Inputs in = kf_.begin(state, p.p0, r, out);
+    if (!in.proceed) return;
     Vec4 x = vec4(state.q);
-    Eigen::Map<Mat4> P(state.P.data());
+    Eigen::Map<Mat4> P = QuaternionKf::covariance(state);
 
     // Prediction: q⁻ = F q, P⁻ = F P Fᵀ + Q. Without a usable gyro the attitude is held (F = I) and the
     // gyro noise is still added.
     const double qvar = 0.25 * s.dt * s.dt * p.sigma_gyro * p.sigma_gyro;
     const Mat4 Qn = std::isfinite(qvar) ? Mat4(qvar * (Mat4::Identity() - x * x.transpose())) : Mat4::Zero();
-    if (gyro_ok) {
+    if (in.gyro_ok) {
       const V3 w = pm::v3(r.gyro);
       const V3 h = (0.5 * s.dt) * w;
       const Q step = p.propagation == Propagation::kExact         ? pm::exp_rotvec(s.dt * w)
@@ -273,44 +187,29 @@ class Ekf {
     // F is orthogonal up to rounding, except for first_order_raw, whose |q-| = |[1, dt w/2]| is kept into the
     // update (the benchmark's Ekf normalises only the result).
     if (p.propagation != Propagation::kFirstOrderRaw || !x.allFinite()) x.normalize();
-    const double tr = P.trace();
-    if (tr > kMaxTrace) P *= kMaxTrace / tr;
+    QuaternionKf::cap(P);
 
     // Measurement update with whichever vectors are usable (magnetometer rows first, as in the benchmark).
-    bool corrected = true;
-    const V3 up{0.0, 0.0, 1.0};
-    if (acc_ok && use_mag) {
-      corrected = correct<2>(p, x, P, {pm::normalized(pm::v3(r.mag)), pm::normalized(pm::v3(r.accel))},
-                             {state.m_ref, up}, {p.sigma_mag, p.sigma_acc});
-    } else if (acc_ok) {
-      corrected = correct<1>(p, x, P, {pm::normalized(pm::v3(r.accel))}, {up}, {p.sigma_acc});
-    } else if (use_mag) {
-      corrected = correct<1>(p, x, P, {pm::normalized(pm::v3(r.mag))}, {state.m_ref}, {p.sigma_mag});
-    }
-    if (!corrected)
-      out.status |= sdk::bit_if(acc_ok, ATT_ST_ACCEL_REJECTED) | sdk::bit_if(use_mag, ATT_ST_MAG_REJECTED);
-
-    const double n = x.norm();
-    if (std::isfinite(n) && n > 1e-6) state.q = quat(x / n);
-    if (!healthy(P)) {
-      P = p.p0 * Mat4::Identity();
-      out.status |= ATT_ST_RECOVERED;
-    }
-    write(out);
+    const bool corrected =
+        QuaternionKf::correct_vectors(state, r, in, p.sigma_acc, p.sigma_mag,
+                                      [&](const auto &y, const auto &ref, const auto &sigma) {
+                                        return correct(p, x, P, y, ref, sigma);
+                                      });
+    kf_.finish(state, p.p0, x, in, corrected, out);
   }
 
  private:
   // EKF measurement update with N stacked vectors (y body, ref earth, sigma): returns false, state
   // untouched, if the innovation covariance is not positive definite or the result is not finite.
-  template <int N>
+  template <std::size_t N>
   static bool correct(const Params &p, Vec4 &x, Eigen::Map<Mat4> &P, const std::array<V3, N> &y,
                       const std::array<V3, N> &ref, const std::array<double, N> &sigma) {
-    constexpr int M = 3 * N;
+    constexpr int M = 3 * static_cast<int>(N);
     Eigen::Matrix<double, M, 4> H;
     Eigen::Matrix<double, M, 1> dz;
     Eigen::Matrix<double, M, M> R = Eigen::Matrix<double, M, M>::Zero();
     const Q q = quat(x.normalized());  // the rotation of q- (normalised: the benchmark's quatrotate normalises)
-    for (int i = 0; i < N; ++i) {
+    for (int i = 0; i < static_cast<int>(N); ++i) {
       const auto k = static_cast<std::size_t>(i);
       if (p.residual == Residual::kSE) {
         dz.template segment<3>(3 * i) = ev(ref[k] - pm::rotate(q, y[k]));
@@ -335,49 +234,7 @@ class Ekf {
     return true;
   }
 
-  void start(const Params &p, const Q &q) {
-    state.q = pm::normalized(q);
-    Eigen::Map<Mat4> P(state.P.data());
-    P = p.p0 * Mat4::Identity();
-    if (init_.has_covariance) {
-      Mat3 c = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(init_.cov0.data());
-      if (frame_ == ATT_FRAME_NED) c = ned_from_enu().transpose() * c * ned_from_enu();
-      const Mat43 S = psi(state.q);
-      const Vec4 x = vec4(state.q);
-      const Mat4 P_init = 0.25 * S * (0.5 * (c + c.transpose())) * S.transpose() + p.p0 * x * x.transpose();
-      if (healthy(P_init)) P = P_init;
-    }
-    state.has_attitude = true;
-  }
-
-  void set_mag_ref(const V3 &a, const V3 &m) {
-    state.m_ref = dip_reference(a, m);
-    state.has_mag_ref = true;
-  }
-
-  static Mat3 ned_from_enu() {
-    Mat3 m;
-    m << 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0;
-    return m;
-  }
-  Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
-  Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
-
-  void write(att_output &out) const {
-    out.q = pm::to_att(from_enu(state.q));
-    out.valid = ATT_O_ATTITUDE;
-    const Mat43 S = psi(state.q);
-    Mat3 c = 4.0 * S.transpose() * Eigen::Map<const Mat4>(state.P.data()) * S;  // earth-frame δφ, rad²
-    if (frame_ == ATT_FRAME_NED) c = ned_from_enu() * c * ned_from_enu().transpose();
-    c = 0.5 * (c + c.transpose());
-    if (c.allFinite()) {
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(out.cov) = c;
-      out.valid |= ATT_O_COVARIANCE;
-    }
-  }
-
-  uint32_t frame_;
-  sdk::Init init_{};
+  QuaternionKf kf_;
 };
 
 }  // namespace

@@ -1,11 +1,12 @@
 // attitude/plugin_math.hpp: small, allocation-free quaternion and vector helpers for filter plugins.
-// Header-only, double precision, no dependency beyond <cmath>. Conventions as in attitude/plugin.h:
+// Header-only, double precision, no dependency beyond the standard library. Conventions as in attitude/plugin.h:
 // Hamilton product, scalar first, q = q_world_from_body so that v_world = R(q) v_body.
 #ifndef ATTITUDE_PLUGIN_MATH_HPP
 #define ATTITUDE_PLUGIN_MATH_HPP
 
 #include <attitude/plugin.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace attitude::pm {
@@ -144,6 +145,25 @@ inline bool tilt(V3 a, uint32_t world_frame, Q &q) {
   }
   q = normalized({1.0 + d, c.x, c.y, c.z});
   return true;
+}
+
+// The first attitude from one sample, the start every self-initialising filter shares: TRIAD from the
+// accelerometer and magnetometer when both are usable, else the tilt from the accelerometer alone when
+// the sample carries no magnetometer at all (an IMU stream; a flagged but unusable magnetometer waits for
+// a better sample). `acc_ok`, `mag_ok` say which vectors the filter found usable. Returns false (q
+// untouched) when neither applies.
+inline bool first_attitude(const att_sample &r, bool acc_ok, bool mag_ok, uint32_t world_frame, Q &q) {
+  if (acc_ok && mag_ok) return triad(v3(r.accel), v3(r.mag), world_frame, q);
+  if (acc_ok && !(r.valid & ATT_S_MAG)) return tilt(v3(r.accel), world_frame, q);
+  return false;
+}
+
+// The unit earth-field direction [0, cos(dip), -sin(dip)] (ENU: magnetic north horizontal, the field
+// pointing down by the dip) with the dip the accelerometer a and magnetometer m show: sin(dip) = -â·m̂.
+// It does not depend on any attitude estimate.
+inline V3 dip_reference(V3 a, V3 m) {
+  const double s = std::clamp(-dot(normalized(a), normalized(m)), -1.0, 1.0);  // sin(dip)
+  return {0.0, std::sqrt(1.0 - s * s), -s};
 }
 
 // The world-frame "up" unit vector and the rotation taking ENU coordinates to NED ones.
