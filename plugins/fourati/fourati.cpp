@@ -42,10 +42,9 @@
 // [0, cos(inc), -sin(inc)] for a field without east component), otherwise [0, cos(inc), -sin(inc)] with the
 // inclination inc measured between the first accelerometer and magnetometer pair (the seed paper's "E m used by
 // Fourati", built from the inclination alone). The filter runs in ENU; NED output is the exact rotation of it.
+#include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
-
-#include <algorithm>
 
 namespace {
 
@@ -134,18 +133,16 @@ class Fourati {
     bool has_gravity;
   } state{};
 
-  explicit Fourati(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
+  explicit Fourati(const sdk::CreateContext &ctx) : world_(ctx.world_frame) {}
 
   void initialize(const Params &, const sdk::Init &init) {
     state = State{};
     if (init.has_attitude) {
-      state.q = to_enu(pm::q4(init.q0));
+      state.q = world_.to_enu(pm::q4(init.q0));
       state.has_attitude = true;
     }
     if (init.has_mag_ref) {
-      V3 m = pm::normalized(pm::v3(init.mag_ref));
-      if (frame_ == ATT_FRAME_NED) m = pm::rotate(pm::conj(pm::q_ned_from_enu()), m);
-      state.m_ref = m;
+      state.m_ref = world_.to_enu(pm::normalized(pm::v3(init.mag_ref)));
       state.has_mag_ref = true;
     }
     if (init.has_gravity) {
@@ -167,16 +164,13 @@ class Fourati {
     if (acc_ok && mag_ok && !state.has_mag_ref) {
       // No reference given: [0, cos(inc), -sin(inc)] with the inclination of the first a, m pair, which does
       // not depend on the (possibly wrong) current estimate.
-      state.m_ref = dip_reference(pm::v3(r.accel), pm::v3(r.mag));
+      state.m_ref = pm::dip_reference(pm::v3(r.accel), pm::v3(r.mag));
       state.has_mag_ref = true;
     }
     if (!state.has_attitude) {
       // Initial attitude from the first accelerometer + magnetometer sample (TRIAD), or from the
       // accelerometer alone when the sample carries no magnetometer at all (IMU use).
-      const bool ok = (acc_ok && mag_ok) ? pm::triad(pm::v3(r.accel), pm::v3(r.mag), ATT_FRAME_ENU, state.q)
-                      : (acc_ok && !(r.valid & ATT_S_MAG)) ? pm::tilt(pm::v3(r.accel), ATT_FRAME_ENU, state.q)
-                                                          : false;
-      if (!ok) {
+      if (!pm::first_attitude(r, acc_ok, mag_ok, ATT_FRAME_ENU, state.q)) {
         out.status |= ATT_ST_UNINITIALIZED;
         return;
       }
@@ -224,21 +218,12 @@ class Fourati {
   }
 
  private:
-  // The unit earth-field direction [0, cos(inc), -sin(inc)] (ENU) with the inclination between a and m.
-  static V3 dip_reference(V3 a, V3 m) {
-    const double sn = std::clamp(-pm::dot(pm::normalized(a), pm::normalized(m)), -1.0, 1.0);  // sin(inc)
-    return {0.0, std::sqrt(1.0 - sn * sn), -sn};
-  }
-
-  Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
-  Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
-
   void write(att_output &out) const {
-    out.q = pm::to_att(from_enu(state.q));
+    out.q = pm::to_att(world_.from_enu(state.q));
     out.valid = ATT_O_ATTITUDE;
   }
 
-  uint32_t frame_;
+  sdk::WorldFrame world_;
 };
 
 }  // namespace

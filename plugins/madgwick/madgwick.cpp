@@ -16,6 +16,7 @@
 // That C code also uses half of b (its "_2bx" is b_x); `mag_reference_scale: half` reproduces it for
 // comparisons (with nwu it matches BROAD's published Madgwick numbers), `full` is the report's.
 // The output is always rotated into the requested world frame (ENU, or NED), which is exact.
+#include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
 
@@ -113,7 +114,7 @@ class Madgwick {
     bool has_attitude;
   } state{};
 
-  explicit Madgwick(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
+  explicit Madgwick(const sdk::CreateContext &ctx) : world_(ctx.world_frame) {}
 
   void initialize(const Params &p, const sdk::Init &init) {
     state = State{};
@@ -136,10 +137,7 @@ class Madgwick {
       // Initial attitude from the first accelerometer + magnetometer sample (TRIAD), or from the
       // accelerometer alone when the sample carries no magnetometer at all (IMU use).
       Q q0;
-      const bool ok = (acc_ok && mag_ok) ? pm::triad(pm::v3(r.accel), pm::v3(r.mag), ATT_FRAME_ENU, q0)
-                      : (acc_ok && !(r.valid & ATT_S_MAG)) ? pm::tilt(pm::v3(r.accel), ATT_FRAME_ENU, q0)
-                                                          : false;
-      if (!ok) {
+      if (!pm::first_attitude(r, acc_ok, mag_ok, ATT_FRAME_ENU, q0)) {
         out.status |= ATT_ST_UNINITIALIZED;
         return;
       }
@@ -190,12 +188,12 @@ class Madgwick {
   static Q q_enu_from_nwu() { return {std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)}; }
   // Requested world frame (ENU or NED) <-> the internal gradient frame (ENU or NWU).
   Q to_internal(const Q &q) const {
-    const Q enu = frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q;
+    const Q enu = world_.to_enu(q);
     return nwu_ ? pm::conj(q_enu_from_nwu()) * enu : enu;
   }
   Q from_internal(const Q &q) const {
     const Q enu = nwu_ ? q_enu_from_nwu() * q : q;
-    return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * enu : enu;
+    return world_.from_enu(enu);
   }
 
   void write(att_output &out, const Params &p) const {
@@ -207,7 +205,7 @@ class Madgwick {
     }
   }
 
-  uint32_t frame_;
+  sdk::WorldFrame world_;
   bool nwu_ = false;  // derived from Params::gradient_frame at initialize()
 };
 

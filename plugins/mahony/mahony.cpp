@@ -17,10 +17,9 @@
 //
 // The seed paper's gains are k_p = 1, k_i = 0.3; the authors' benchmark uses k_p = 1, k_acc = k_mag = 1 and
 // no integral term (k_i = 0).
+#include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
-
-#include <algorithm>
 
 namespace {
 
@@ -74,19 +73,17 @@ class Mahony {
     bool has_mag_ref;
   } state{};
 
-  explicit Mahony(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
+  explicit Mahony(const sdk::CreateContext &ctx) : world_(ctx.world_frame) {}
 
   void initialize(const Params &, const sdk::Init &init) {
     state = State{};
     if (init.has_attitude) {
-      state.q = to_enu(pm::q4(init.q0));
+      state.q = world_.to_enu(pm::q4(init.q0));
       state.has_attitude = true;
     }
     if (init.has_gyro_bias) state.bias = pm::v3(init.gyro_bias0);
     if (init.has_mag_ref) {
-      V3 m = pm::normalized(pm::v3(init.mag_ref));
-      if (frame_ == ATT_FRAME_NED) m = pm::rotate(pm::conj(pm::q_ned_from_enu()), m);
-      state.m_ref = m;
+      state.m_ref = world_.to_enu(pm::normalized(pm::v3(init.mag_ref)));
       state.has_mag_ref = true;
     }
   }
@@ -98,16 +95,13 @@ class Mahony {
     const bool mag_ok = sdk::usable(r, ATT_S_MAG, r.mag);
     out.status = sdk::skipped_bits(gyro_ok, acc_ok, mag_ok);
     if (!state.has_attitude) {
-      const bool ok = (acc_ok && mag_ok) ? pm::triad(pm::v3(r.accel), pm::v3(r.mag), ATT_FRAME_ENU, state.q)
-                      : (acc_ok && !(r.valid & ATT_S_MAG)) ? pm::tilt(pm::v3(r.accel), ATT_FRAME_ENU, state.q)
-                                                          : false;
-      if (!ok) {
+      if (!pm::first_attitude(r, acc_ok, mag_ok, ATT_FRAME_ENU, state.q)) {
         out.status |= ATT_ST_UNINITIALIZED;
         return;
       }
       state.has_attitude = true;
       if (mag_ok && !state.has_mag_ref) {
-        state.m_ref = dip_reference(pm::v3(r.accel), pm::v3(r.mag));  // = R(q0) m / |m| for the TRIAD q0
+        state.m_ref = pm::dip_reference(pm::v3(r.accel), pm::v3(r.mag));  // = R(q0) m / |m| for the TRIAD q0
         state.has_mag_ref = true;
       }
       write(out, p);
@@ -124,7 +118,7 @@ class Mahony {
     if (mag_ok && acc_ok && !state.has_mag_ref && p.mag_reference == MagReference::kFixed) {
       // No reference given: take it from the data, independently of the current (possibly wrong) estimate:
       // north-horizontal with the dip the first accelerometer + magnetometer pair shows.
-      state.m_ref = dip_reference(pm::v3(r.accel), pm::v3(r.mag));
+      state.m_ref = pm::dip_reference(pm::v3(r.accel), pm::v3(r.mag));
       state.has_mag_ref = true;
     }
     if (mag_ok && (state.has_mag_ref || p.mag_reference == MagReference::kMeasured)) {
@@ -146,17 +140,8 @@ class Mahony {
   }
 
  private:
-  // The unit earth-field direction [0, cos(dip), -sin(dip)] (ENU) with the dip between a and m.
-  static V3 dip_reference(V3 a, V3 m) {
-    const double s = std::clamp(-pm::dot(pm::normalized(a), pm::normalized(m)), -1.0, 1.0);  // sin(dip)
-    return {0.0, std::sqrt(1.0 - s * s), -s};
-  }
-
-  Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
-  Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
-
   void write(att_output &out, const Params &p) const {
-    out.q = pm::to_att(from_enu(state.q));
+    out.q = pm::to_att(world_.from_enu(state.q));
     out.valid = ATT_O_ATTITUDE;
     if (p.ki > 0.0) {
       out.gyro_bias = pm::to_att(state.bias);
@@ -164,7 +149,7 @@ class Mahony {
     }
   }
 
-  uint32_t frame_;
+  sdk::WorldFrame world_;
 };
 
 }  // namespace

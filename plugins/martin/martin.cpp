@@ -36,10 +36,9 @@
 // References from the data: g = init.gravity or |a| of the first usable accelerometer sample; B =
 // init.mag_ref (its horizontal part) or, by default, |m| cos(inc) north with the inclination inc between the
 // first accelerometer and magnetometer pair. â_s = ĉ_s = 1 at (re)start; b̂ = init.gyro_bias0 or 0.
+#include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
-
-#include <algorithm>
 
 namespace {
 
@@ -118,14 +117,14 @@ class Martin {
     bool has_cd_ref;
   } state{};
 
-  explicit Martin(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
+  explicit Martin(const sdk::CreateContext &ctx) : world_(ctx.world_frame) {}
 
   void initialize(const Params &p, const sdk::Init &init) {
     state = State{};
     state.a_s = 1.0;
     state.c_s = 1.0;
     if (init.has_attitude) {
-      state.q = to_enu(pm::q4(init.q0));
+      state.q = world_.to_enu(pm::q4(init.q0));
       state.has_attitude = true;
     }
     if (init.has_gyro_bias) state.bias = pm::v3(init.gyro_bias0);
@@ -134,8 +133,7 @@ class Martin {
       state.has_gravity = true;
     }
     if (init.has_mag_ref) {
-      V3 m = pm::v3(init.mag_ref);
-      if (frame_ == ATT_FRAME_NED) m = pm::rotate(pm::conj(pm::q_ned_from_enu()), m);
+      const V3 m = world_.to_enu(pm::v3(init.mag_ref));
       set_field(V3{m.x, m.y, 0.0});
     }
     make_references(p);
@@ -155,17 +153,13 @@ class Martin {
     if (acc_ok && mag_ok && !state.has_field) {
       // No reference given: the horizontal field |m| cos(inc) towards north, inc measured between the first
       // a, m pair (independent of the current estimate).
-      const double sn = std::clamp(-pm::dot(pm::normalized(a), pm::normalized(m)), -1.0, 1.0);
-      set_field(V3{0.0, pm::norm(m) * std::sqrt(1.0 - sn * sn), 0.0});
+      set_field(V3{0.0, pm::norm(m) * pm::dip_reference(a, m).y, 0.0});
     }
     make_references(p);
     if (!state.has_attitude) {
       // Initial attitude from the first accelerometer + magnetometer sample (TRIAD), or from the
       // accelerometer alone when the sample carries no magnetometer at all (IMU use).
-      const bool ok = (acc_ok && mag_ok) ? pm::triad(a, m, ATT_FRAME_ENU, state.q)
-                      : (acc_ok && !(r.valid & ATT_S_MAG)) ? pm::tilt(a, ATT_FRAME_ENU, state.q)
-                                                          : false;
-      if (!ok) {
+      if (!pm::first_attitude(r, acc_ok, mag_ok, ATT_FRAME_ENU, state.q)) {
         out.status |= ATT_ST_UNINITIALIZED;
         return;
       }
@@ -253,16 +247,13 @@ class Martin {
     }
   }
 
-  Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
-  Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
-
   void write(att_output &out) const {
-    out.q = pm::to_att(from_enu(state.q));
+    out.q = pm::to_att(world_.from_enu(state.q));
     out.gyro_bias = pm::to_att(state.bias);
     out.valid = ATT_O_ATTITUDE | ATT_O_GYRO_BIAS;
   }
 
-  uint32_t frame_;
+  sdk::WorldFrame world_;
 };
 
 }  // namespace

@@ -95,6 +95,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <attitude/plugin_eigen.hpp>
+#include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
@@ -120,11 +122,17 @@ constexpr double kMaxField = 1.0e4;   // uT (200 times the Earth's field)
 // The gyro bias is applied over at most this many reference steps (a longer step is a gap in the data).
 constexpr double kMaxBiasSteps = 100.0;
 
-using Vec3 = Eigen::Vector3d;
-using Vec4 = Eigen::Vector4d;
-using Mat3 = Eigen::Matrix3d;
-using Mat4 = Eigen::Matrix4d;
-using Mat34 = Eigen::Matrix<double, 3, 4>;
+using pe::ev;
+using pe::left_matrix;
+using pe::Mat3;
+using pe::Mat34;
+using pe::Mat4;
+using pe::quat;
+using pe::right_matrix;
+using pe::skew;
+using pe::Vec3;
+using pe::Vec4;
+using pe::vec4;
 using MatN = Eigen::Matrix<double, kN, kN, Eigen::RowMajor>;
 using VecN = Eigen::Matrix<double, kN, 1>;
 // Row-count-limited matrices: storage is fixed (kMaxRows), so nothing is allocated.
@@ -153,39 +161,6 @@ struct Params {
 };
 
 // ---- quaternion algebra as matrices (x = (w, x, y, z)) ----
-Vec4 ev(const Q &q) {
-  return {q.w, q.x, q.y, q.z};
-}
-Q qv(const Vec4 &v) {
-  return {v[0], v[1], v[2], v[3]};
-}
-Vec3 ev(const V3 &v) {
-  return {v.x, v.y, v.z};
-}
-
-// M(p): p (x) q = M(p) q.
-Mat4 left_mat(const Q &p) {
-  Mat4 m;
-  m << p.w, -p.x, -p.y, -p.z,  //
-      p.x, p.w, -p.z, p.y,     //
-      p.y, p.z, p.w, -p.x,     //
-      p.z, -p.y, p.x, p.w;
-  return m;
-}
-// C(p): q (x) p = C(p) q.
-Mat4 right_mat(const Q &p) {
-  Mat4 m;
-  m << p.w, -p.x, -p.y, -p.z,  //
-      p.x, p.w, p.z, -p.y,     //
-      p.y, -p.z, p.w, p.x,     //
-      p.z, p.y, -p.x, p.w;
-  return m;
-}
-Mat3 skew(const Vec3 &v) {
-  Mat3 m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
 // h2(q) = R(q) (long form, exact for unit q).
 Mat3 rot(const Q &q) {
   const double w = q.w, x = q.x, y = q.y, z = q.z;
@@ -215,7 +190,7 @@ Mat34 h3(const Q &q, const Vec3 &v) {
 }
 // E(q) = C(q)[:, 1:3]: [0, dphi] (x) q = E(q) dphi (a world-frame small rotation of q).
 Eigen::Matrix<double, 4, 3> world_err_mat(const Q &q) {
-  return right_mat(q).rightCols<3>();
+  return right_matrix(q).rightCols<3>();
 }
 
 // Gyro-quaternion noise Q_w: each axis turns by a random sigma_g dt over the step.
@@ -335,7 +310,7 @@ class Renaudin {
   } state{};
 
   explicit Renaudin(const sdk::CreateContext &ctx)
-      : frame_(ctx.world_frame), nominal_dt_(ctx.nominal_rate_hz > 0.0 ? 1.0 / ctx.nominal_rate_hz : 0.0) {}
+      : world_(ctx.world_frame), nominal_dt_(ctx.nominal_rate_hz > 0.0 ? 1.0 / ctx.nominal_rate_hz : 0.0) {}
 
   void initialize(const Params &p, const sdk::Init &init) {
     state = State{};
@@ -345,7 +320,7 @@ class Renaudin {
     state.gravity = init.has_gravity ? init.gravity : 9.80665;
     state.dt_ref = std::isfinite(nominal_dt_) ? nominal_dt_ : 0.0;
     if (init.has_attitude) {
-      set_q(to_enu(pm::q4(init.q0)));
+      set_q(world_.to_enu(pm::q4(init.q0)));
       state.has_attitude = 1;
     }
     if (init.has_gyro_bias && !benchmark_) {
@@ -353,7 +328,7 @@ class Renaudin {
       state.has_pending_bias = 1;
     }
     if (init.has_mag_ref) {
-      const V3 m = to_enu(pm::v3(init.mag_ref));
+      const V3 m = world_.to_enu(pm::v3(init.mag_ref));
       state.m_ref = pm::normalized(m);
       state.m_norm = pm::norm(m);
       state.has_mag_ref = state.has_m_norm = state.ref_given = 1;
@@ -361,7 +336,7 @@ class Renaudin {
     if (init.has_covariance) {
       Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> c(init.cov0.data());
       Mat3 ce = c;
-      if (frame_ == ATT_FRAME_NED) {  // world-frame error: rotate the axes NED -> ENU
+      if (world_.ned()) {  // world-frame error: rotate the axes NED -> ENU
         const Mat3 r = rot(pm::conj(pm::q_ned_from_enu()));
         ce = r * ce * r.transpose();
       }
@@ -390,10 +365,7 @@ class Renaudin {
 
     if (!state.has_attitude) {
       Q q0;
-      const bool ok = (acc_ok && mag_ok)                   ? pm::triad(a, m, ATT_FRAME_ENU, q0)
-                      : (acc_ok && !(r.valid & ATT_S_MAG)) ? pm::tilt(a, ATT_FRAME_ENU, q0)
-                                                           : false;
-      if (!ok) {
+      if (!pm::first_attitude(r, acc_ok, mag_ok, ATT_FRAME_ENU, q0)) {
         out.status |= ATT_ST_UNINITIALIZED;
         return;
       }
@@ -451,16 +423,16 @@ class Renaudin {
       init_bias(p);
       scale = std::min(dt / state.dt_ref, kMaxBiasSteps);
       const Vec4 bq(state.bq);
-      if (gyro_ok) qw_hat = qv(ev(pm::exp_rotvec(dt * w)) - scale * bq);  // q^_w = q_w - s q_wb
+      if (gyro_ok) qw_hat = quat(vec4(pm::exp_rotvec(dt * w)) - scale * bq);  // q^_w = q_w - s q_wb
       // Time update.
       const Q qm = checked_normalized(q * qw_hat);
       MatN F = MatN::Identity();
-      F.block<4, 4>(0, 0) = right_mat(qw_hat);                  // C(q^_w)
-      if (gyro_ok) F.block<4, 4>(0, 4) = -scale * left_mat(q);  // -s M(q)
+      F.block<4, 4>(0, 0) = right_matrix(qw_hat);                  // C(q^_w)
+      if (gyro_ok) F.block<4, 4>(0, 4) = -scale * left_matrix(q);  // -s M(q)
       const double decay = std::exp(-p.acc_bias_decay * dt);
       F.block<3, 3>(8, 8) = decay * Mat3::Identity();
       MatN Qn = MatN::Zero();
-      const Mat4 Mq = left_mat(q);
+      const Mat4 Mq = left_matrix(q);
       Qn.block<4, 4>(0, 0) = Mq * gyro_quat_noise(sg, dt) * Mq.transpose();
       if (p.gyro_bias_sigma0 > 0.0) {
         const double b = 0.5 * state.dt_ref * p.gyro_bias_walk;  // rad/s/sqrt(s) -> quaternion units
@@ -485,7 +457,7 @@ class Renaudin {
     const Q qn = pm::normalized(qw_hat);
     const double nqw = pm::norm(qw_hat);
     // d norm(q^_w)/d q_wb = -(I - qn qn^T)/|q^_w| * s
-    const Mat4 Nq = (nqw > 0.0 ? -scale / nqw : 0.0) * (Mat4::Identity() - ev(qn) * ev(qn).transpose());
+    const Mat4 Nq = (nqw > 0.0 ? -scale / nqw : 0.0) * (Mat4::Identity() - vec4(qn) * vec4(qn).transpose());
     const Mat3 Rw = rot(qn);
     uint32_t status = 0;
     if (acc_ok && qsf_acc) {
@@ -536,7 +508,7 @@ class Renaudin {
     if (rows > 0) {
       VecN dx;
       if (kalman<kN>(rows, H, dz, rdiag, true, dx)) {
-        set_q(checked_normalized(qv(ev(get_q()) + dx.head<4>())));
+        set_q(checked_normalized(quat(vec4(get_q()) + dx.head<4>())));
         for (int i = 0; i < 4; ++i) state.bq[i] += dx[4 + i];
         for (int i = 0; i < 3; ++i) state.ab[i] += dx[8 + i];
       }
@@ -554,8 +526,8 @@ class Renaudin {
     if (dt > 0.0) {
       const Q q = get_q();
       const Q qw = gyro_ok ? pm::exp_rotvec(dt * w) : Q{};  // exact gyro quaternion
-      const Mat4 F = right_mat(qw);                         // F = C(q_w)
-      const Mat4 G = -left_mat(q);                          // G = -M(q)
+      const Mat4 F = right_matrix(qw);                      // F = C(q_w)
+      const Mat4 G = -left_matrix(q);                       // G = -M(q)
       const Mat4 Pq = P.block<4, 4>(0, 0);
       P.block<4, 4>(0, 0) = F * Pq * F.transpose() + G * gyro_quat_noise(sg, dt) * G.transpose();
       set_q(checked_normalized(q * qw));
@@ -582,7 +554,7 @@ class Renaudin {
     }
     if (rows > 0) {
       VecN dx;
-      if (kalman<4>(rows, H, dz, rdiag, false, dx)) set_q(checked_normalized(qv(ev(qm) + dx.head<4>())));
+      if (kalman<4>(rows, H, dz, rdiag, false, dx)) set_q(checked_normalized(quat(vec4(qm) + dx.head<4>())));
     }
   }
 
@@ -655,7 +627,7 @@ class Renaudin {
     if (state.has_cov0 && state.has_attitude) {
       const Q q = get_q();
       const Eigen::Matrix<double, 4, 3> E = world_err_mat(q);
-      const Vec4 qe = ev(q);
+      const Vec4 qe = vec4(q);
       P.block<4, 4>(0, 0) =
           0.25 * E * Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(state.cov0) * E.transpose() +
           p.p0 * qe * qe.transpose();
@@ -731,18 +703,15 @@ class Renaudin {
     state.q[2] = q.y;
     state.q[3] = q.z;
   }
-  Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
-  V3 to_enu(const V3 &v) const { return frame_ == ATT_FRAME_NED ? pm::rotate(pm::conj(pm::q_ned_from_enu()), v) : v; }
-  Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
 
   void write(att_output &out) const {
     const Q q = get_q();
-    out.q = pm::to_att(from_enu(q));
+    out.q = pm::to_att(world_.from_enu(q));
     out.valid = ATT_O_ATTITUDE | ATT_O_COVARIANCE;
     Eigen::Map<const MatN> P(state.P);
     const Eigen::Matrix<double, 4, 3> E = world_err_mat(q);
     Mat3 c = 4.0 * E.transpose() * P.block<4, 4>(0, 0) * E;  // world-frame (ENU) small-angle covariance
-    if (frame_ == ATT_FRAME_NED) {
+    if (world_.ned()) {
       const Mat3 r = rot(pm::q_ned_from_enu());
       c = r * c * r.transpose();
     }
@@ -756,7 +725,7 @@ class Renaudin {
     }
   }
 
-  uint32_t frame_;
+  sdk::WorldFrame world_;
   double nominal_dt_;
   bool benchmark_ = false;  // from Params::model at initialize()
   bool bad_ = false;        // a non-finite intermediate in the current sample

@@ -56,6 +56,7 @@
 // accepted yet) on a sample carrying it, kStatusRest (bit 8, proposed ATT_ST_REST) while rest is detected,
 // ATT_ST_CONVERGING during the start-up averaging of the accelerometer filter and of the heading.
 #include <algorithm>
+#include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
@@ -345,7 +346,7 @@ class Vqf {
     bool have_t_gyr, have_t_acc, have_t_mag;
   } state{};
 
-  explicit Vqf(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
+  explicit Vqf(const sdk::CreateContext &ctx) : world_(ctx.world_frame) {}
 
   void initialize(const Params &p, const sdk::Init &init) {
     state = State{};
@@ -365,7 +366,7 @@ class Vqf {
       // Start from q0: Ii = Ei = the world at the start, the accelerometer filter in steady state on
       // gravity there, no start-up averaging of the heading. The filters then converge from q0 with their
       // own time constants.
-      s.gyr_q = to_enu(pm::q4(init.q0));
+      s.gyr_q = world_.to_enu(pm::q4(init.q0));
       const double up[3] = {0.0, 0.0, init.gravity};
       s.acc_lp.set_steady(up);
       for (int i = 0; i < 3; ++i) s.acc_lp_out[i] = up[i];
@@ -373,8 +374,7 @@ class Vqf {
       s.has_attitude = true;
     }
     if (init.has_mag_ref) {
-      V3 m = pm::v3(init.mag_ref);
-      if (frame_ == ATT_FRAME_NED) m = pm::rotate(pm::conj(pm::q_ned_from_enu()), m);
+      const V3 m = world_.to_enu(pm::v3(init.mag_ref));
       const double n = pm::norm(m);
       s.mag_ref_norm = n;
       s.mag_ref_dip = -std::asin(std::clamp(m.z / n, -1.0, 1.0));
@@ -409,7 +409,7 @@ class Vqf {
       return;
     }
     if (!state.acc_lp.ready || (state.mag_seen && state.k_mag_init > 0.0)) out.status |= ATT_ST_CONVERGING;
-    out.q = pm::to_att(from_enu(quat_9d()));
+    out.q = pm::to_att(world_.from_enu(quat_9d()));
     out.valid |= ATT_O_ATTITUDE;
   }
 
@@ -673,10 +673,7 @@ class Vqf {
     s.delta = wrap_pi(s.delta + k * dis);  // line 19: first-order filter step
   }
 
-  Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
-  Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
-
-  uint32_t frame_;
+  sdk::WorldFrame world_;
   GyrCoeffs gc_;
   AccCoeffs ac_;
   MagCoeffs mc_;

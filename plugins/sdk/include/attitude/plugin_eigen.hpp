@@ -14,10 +14,9 @@
 #ifndef ATTITUDE_PLUGIN_EIGEN_HPP
 #define ATTITUDE_PLUGIN_EIGEN_HPP
 
+#include <Eigen/Core>
 #include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
-
-#include <Eigen/Core>
 
 namespace attitude::pe {
 
@@ -29,10 +28,18 @@ using Mat43 = Eigen::Matrix<double, 4, 3>;
 using Mat34 = Eigen::Matrix<double, 3, 4>;
 using Mat3Row = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;  // the ABI's 3×3 layout
 
-inline Vec3 ev(const pm::V3 &v) { return Vec3(v.x, v.y, v.z); }
-inline pm::V3 pv(const Vec3 &v) { return {v[0], v[1], v[2]}; }
-inline Vec4 vec4(const pm::Q &q) { return Vec4(q.w, q.x, q.y, q.z); }
-inline pm::Q quat(const Vec4 &v) { return {v[0], v[1], v[2], v[3]}; }
+inline Vec3 ev(const pm::V3 &v) {
+  return Vec3(v.x, v.y, v.z);
+}
+inline pm::V3 pv(const Vec3 &v) {
+  return {v[0], v[1], v[2]};
+}
+inline Vec4 vec4(const pm::Q &q) {
+  return Vec4(q.w, q.x, q.y, q.z);
+}
+inline pm::Q quat(const Vec4 &v) {
+  return {v[0], v[1], v[2], v[3]};
+}
 
 inline Mat3 skew(const Vec3 &v) {
   Mat3 m;

@@ -12,8 +12,8 @@
 #define ATTITUDE_PLUGIN_FRAME_HPP
 
 #include <attitude/plugin.h>
-#include <attitude/plugin_math.hpp>
 
+#include <attitude/plugin_math.hpp>
 #include <cstdint>
 
 namespace attitude::sdk {

@@ -25,15 +25,13 @@
 #ifndef ATTITUDE_PLUGIN_QUATERNION_KF_HPP
 #define ATTITUDE_PLUGIN_QUATERNION_KF_HPP
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <array>
 #include <attitude/plugin_eigen.hpp>
 #include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-
-#include <array>
 #include <cmath>
 
 namespace attitude::sdk {
@@ -136,8 +134,7 @@ class QuaternionKf {
   // The close of update(): the rejection bits when the measurement update failed, the corrected x
   // normalised into q, an unhealthy P reset to p0 I₄, and the output.
   void finish(State &st, double p0, const pe::Vec4 &x, const Inputs &in, bool corrected, att_output &out) const {
-    if (!corrected)
-      out.status |= bit_if(in.acc_ok, ATT_ST_ACCEL_REJECTED) | bit_if(in.use_mag, ATT_ST_MAG_REJECTED);
+    if (!corrected) out.status |= bit_if(in.acc_ok, ATT_ST_ACCEL_REJECTED) | bit_if(in.use_mag, ATT_ST_MAG_REJECTED);
     const double n = x.norm();
     if (std::isfinite(n) && n > 1e-6) st.q = pe::quat(x / n);
     Eigen::Map<pe::Mat4> P = covariance(st);
