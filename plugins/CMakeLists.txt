@@ -8,6 +8,8 @@ target_compile_features(attitude_plugin_sdk INTERFACE cxx_std_17)
 set_target_properties(attitude_plugin_sdk PROPERTIES EXPORT_NAME plugin_sdk)
 install(TARGETS attitude_plugin_sdk EXPORT attitudeTargets)
 install(FILES sdk/include/attitude/plugin_sdk.hpp sdk/include/attitude/plugin_math.hpp
+              sdk/include/attitude/plugin_frame.hpp sdk/include/attitude/plugin_eigen.hpp
+              sdk/include/attitude/plugin_quaternion_kf.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/attitude)
 
 # Every folder with a CMakeLists.txt is a plugin (each calls attitude_add_plugin()).

@@ -31,6 +31,8 @@ file(GLOB _unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
 add_executable(attitude_unit_tests support/main_unit.cpp ${_unit_sources} $<TARGET_OBJECTS:attitude_alloc_counter>)
 target_link_libraries(attitude_unit_tests PRIVATE attitude_test_support attitude_checker attitude_warnings yaml-cpp
   PkgConfig::MATIO ZLIB::ZLIB)
+# test_sdk_helpers.cpp includes the plugin SDK headers.
+target_link_libraries(attitude_unit_tests PRIVATE attitude_plugin_sdk)
 if(ATTITUDE_SANITIZE)
   # The robustness tests crash plugins on purpose (SIGSEGV in a child process) and check that the host reports
   # that signal: AddressSanitizer must leave SIGSEGV alone (handle_segv=0) for the signal to reach the parent.

@@ -60,13 +60,15 @@
 // allocation in update()). A non-finite or non-PSD P is reset to P₀ (ATT_ST_RECOVERED); P is capped at the
 // trace of a uniformly random attitude (I₄/4, trace 1), beyond which it carries no meaning.
 #define EIGEN_NO_MALLOC  // any heap allocation by Eigen in this file is a bug (asserted in debug builds)
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-#include <array>
 #include <attitude/plugin_eigen.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_quaternion_kf.hpp>
 #include <attitude/plugin_sdk.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <array>
 #include <cmath>
 
 namespace {

@@ -66,6 +66,8 @@ if(STEP STREQUAL "install")
     ${BINDIR}/attitude
     ${LIBDIR}/libattitude_host.so ${LIBDIR}/libattitude_host.so.0
     ${INCLUDEDIR}/attitude/plugin.h ${INCLUDEDIR}/attitude/plugin_sdk.hpp ${INCLUDEDIR}/attitude/plugin_math.hpp
+    ${INCLUDEDIR}/attitude/plugin_frame.hpp ${INCLUDEDIR}/attitude/plugin_eigen.hpp
+    ${INCLUDEDIR}/attitude/plugin_quaternion_kf.hpp
     ${INCLUDEDIR}/attitude/host.h
     ${LIBDIR}/cmake/attitude/attitudeConfig.cmake ${LIBDIR}/cmake/attitude/attitudeConfigVersion.cmake
     ${LIBDIR}/cmake/attitude/attitudeTargets.cmake ${LIBDIR}/cmake/attitude/AttitudePlugin.cmake
