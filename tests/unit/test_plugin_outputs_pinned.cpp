@@ -7,8 +7,10 @@
 //
 // The pinned values are the outputs of the code as it was before the refactoring (commit 6401379); they
 // are a record of behaviour, not a correctness claim (the per-filter tests hold those). A deliberate
-// change of a filter's results updates its line here, said so in the commit. IEEE double arithmetic
-// without contraction (x86-64 SSE2, no -ffast-math, no FMA) gives the same bits under GCC and Clang.
+// change of a filter's results updates its line here, said so in the commit. The values were recorded
+// with GCC (Release, x86-64 SSE2, no -ffast-math, no FMA contraction); IEEE double arithmetic should give
+// the same bits under another compiler with the same settings, but a compiler whose results differ
+// shows here first.
 #include <attitude/core/synthetic.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
