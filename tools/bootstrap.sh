@@ -65,10 +65,11 @@ if [ "$mode" = test ]; then
   # sanitizers).
   echo "== [${SECONDS} s] configuring and building the data tests in $build (Release)"
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-  cmake --build "$build" -j "$jobs" --target attitude_data_tests
-  echo "== [${SECONDS} s] running the data tests (Release)"
+  cmake --build "$build" -j "$jobs" --target attitude_data_tests attitude_unit_tests
+  echo "== [${SECONDS} s] running the data tests and the GCC-pinned output hashes (Release)"
   data=0
-  (cd "$build" && ctest --output-on-failure -j "$jobs" -R '^(data|dev-set):') || data=$?
+  # The filters' pinned output hashes are GCC's (tests/unit/test_plugin_outputs_pinned.cpp): asserted here.
+  (cd "$build" && ctest --output-on-failure -j "$jobs" -R '^(data|dev-set):|^unit:.*(bitwise those recorded|pinned bit for bit)') || data=$?
   echo "== [${SECONDS} s] data tests done (status $data)"
   # The sanitizer build is the test build: Release-only behaviour is covered by `quick` and by `run`, the gcc
   # warnings by both. clang: it compiles the Eigen-heavy filters under both sanitizers in about half of gcc's
