@@ -144,6 +144,18 @@ int run_cli(const std::string &args, std::string *err = nullptr) {
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
+// Through the CLI: the whole run into <dir>/whole, three shards into <dir>/s0..s2, their merge into
+// <dir>/merged.
+void run_whole_shards_merge(const Sweep &sw, const std::string &graph, std::string &err) {
+  REQUIRE(run_cli("run -q -o " + sw.dir + "/whole " + graph, &err) == 0);
+  std::string dirs;
+  for (int k = 0; k < 3; ++k) {
+    CHECK(run_cli("run -q --shard " + std::to_string(k) + "/3 -o " + sw.dir + "/s" + std::to_string(k) + " " + graph, &err) == 0);
+    dirs += " " + sw.dir + "/s" + std::to_string(k);
+  }
+  CHECK(run_cli("merge" + dirs + " -o " + sw.dir + "/merged", &err) == 0);
+}
+
 }  // namespace
 
 TEST_CASE("shards 1 to 7 hold every job exactly once and merge into the unsharded tables", "[shard]") {
@@ -286,13 +298,7 @@ TEST_CASE("the CLI: run --shard and merge give the unsharded tables, merge exits
   Sweep sw;
   const std::string graph = sw.graph();
   std::string err;
-  REQUIRE(run_cli("run -q -o " + sw.dir + "/whole " + graph, &err) == 0);
-  std::string dirs;
-  for (int k = 0; k < 3; ++k) {
-    CHECK(run_cli("run -q --shard " + std::to_string(k) + "/3 -o " + sw.dir + "/s" + std::to_string(k) + " " + graph, &err) == 0);
-    dirs += " " + sw.dir + "/s" + std::to_string(k);
-  }
-  CHECK(run_cli("merge" + dirs + " -o " + sw.dir + "/merged", &err) == 0);
+  run_whole_shards_merge(sw, graph, err);
   const std::set<std::string> files = table_files(sw.dir + "/whole");
   CHECK(files.size() == 15);
   CHECK(table_files(sw.dir + "/merged") == files);
@@ -318,13 +324,7 @@ TEST_CASE("the CLI: a cross-validated selection from merged shards equals the un
   Sweep sw;
   const std::string graph = sw.selection_graph();
   std::string err;
-  REQUIRE(run_cli("run -q -o " + sw.dir + "/whole " + graph, &err) == 0);
-  std::string dirs;
-  for (int k = 0; k < 3; ++k) {
-    CHECK(run_cli("run -q --shard " + std::to_string(k) + "/3 -o " + sw.dir + "/s" + std::to_string(k) + " " + graph, &err) == 0);
-    dirs += " " + sw.dir + "/s" + std::to_string(k);
-  }
-  CHECK(run_cli("merge" + dirs + " -o " + sw.dir + "/merged", &err) == 0);
+  run_whole_shards_merge(sw, graph, err);
   const std::set<std::string> files = table_files(sw.dir + "/whole");
   for (const char *f : {"scores-selection.csv", "scores-selection.md", "scores-selection.json", "scores-cv.csv", "scores-cv.md",
                         "scores-cv.json"})

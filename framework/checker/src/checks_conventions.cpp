@@ -35,7 +35,7 @@ std::string check_conventions(Ctx &c) {
     const char *fname = frame == ATT_FRAME_NED ? "NED" : "ENU";
     const Quat rot = frame == ATT_FRAME_NED ? ned_from_enu() : Quat::Identity();
     Instance f(c.L, c.d, frame);
-    att_init_info in = blank_init();
+    att_init_info in = make_init_info();
     in.valid = ATT_I_ATTITUDE;
     in.q0 = to_att((rot * r.truth[0]).normalized());
     f.init(&in);
@@ -83,7 +83,7 @@ std::string check_determinism(Ctx &c) {
   Run ra, rb, ro;
   const std::size_t n = std::min(s.size(), s2.size());
   for (Run *r : {&ra, &rb, &ro}) {
-    r->out.assign(n, blank_output());
+    r->out.assign(n, make_output());
     r->rc.assign(n, ATT_OK);
   }
   for (std::size_t i = 0; i < n; ++i) {

@@ -17,7 +17,7 @@ std::string check_hostile_inputs(Ctx &c) {
   const Run want = run_updates(ref, base);
   std::size_t calls = 0, errors = 0;
   auto judge = [&](Instance &f, const att_sample &smp, const std::string &where) {
-    att_output o = blank_output();
+    att_output o = make_output();
     const att_result r = f.update(smp, o);
     ++calls;
     if (r < 0) {
@@ -36,7 +36,7 @@ std::string check_hostile_inputs(Ctx &c) {
       Instance f(c.L, c.d);
       f.init();
       for (std::size_t i = 0; i < k; ++i) {
-        att_output o = blank_output();
+        att_output o = make_output();
         f.update(base[i], o);
       }
       att_sample bad = base[k];
@@ -58,7 +58,7 @@ std::string check_hostile_inputs(Ctx &c) {
           fail(std::string("after '") + h.name + "'" + (phase == 0 ? " as the first sample" : " mid-run") +
                ", normal data is refused: " + at(s, i) + " returned " + code(r) + ": " + f.error());
       }
-      att_output last = blank_output();
+      att_output last = make_output();
       att_sample s = base[k + after + 1];
       s.t_ns += shift;
       if (f.update(s, last) < 0) fail(std::string("after '") + h.name + "', normal data is refused: " + f.error());

@@ -10,13 +10,13 @@ namespace attitude::check_detail {
 std::string check_update_before_initialize(Ctx &c) {
   Instance f(c.L, c.d);
   const auto &s = data().samples;
-  att_output o = blank_output();
+  att_output o = make_output();
   att_result r = f.update(s[0], o);
   if (r != ATT_E_BAD_STATE) fail("update() before initialize() returned " + code(r) + ", expected ATT_E_BAD_STATE");
   if (f.error().empty()) fail("update() before initialize() failed with an empty last_error()");
   std::string batch = "no update_batch";
   if (f.has_batch()) {
-    std::vector<att_output> outs(4, blank_output());
+    std::vector<att_output> outs(4, make_output());
     uint32_t done = 77;
     r = f.raw()->update_batch(f.raw(), s.data(), 4, sizeof(att_sample), outs.data(), sizeof(att_output), &done);
     if (r != ATT_E_BAD_STATE)
@@ -46,7 +46,7 @@ std::string check_time_order(Ctx &c) {
   for (int64_t t : {t1, t1 - 1, t0, t0 - 1000000000}) {
     att_sample bad = s[2];
     bad.t_ns = t;
-    att_output o = blank_output();
+    att_output o = make_output();
     const att_result r = f.update(bad, o);
     if (r != ATT_E_TIME)
       fail("a sample at t_ns = " + std::to_string(t) + " after one at " + std::to_string(t1) + " returned " + code(r) +
@@ -77,7 +77,7 @@ std::string check_reinitialize(Ctx &c) {
   const Run third = run_updates(f, s);
   require_same(third, first, s, 0, bits, "initialize -> half a run -> initialize -> run: differs from a fresh run");
   // From a given attitude and time.
-  att_init_info in = blank_init();
+  att_init_info in = make_init_info();
   in.valid = ATT_I_ATTITUDE | ATT_I_TIME;
   in.q0 = to_att(data().truth[0]);
   in.t_ns = s[0].t_ns - 10000000;

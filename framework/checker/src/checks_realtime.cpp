@@ -46,7 +46,7 @@ std::string check_realtime(Ctx &c) {
     }
   Instance f(c.L, c.d);
   f.init();
-  std::vector<att_output> outs(stream.size(), blank_output());
+  std::vector<att_output> outs(stream.size(), make_output());
   std::vector<uint64_t> after(stream.size(), 0);
   const uint64_t before = alloc_counter::allocations(), fbefore = alloc_counter::frees();
   alloc_counter::arm(true);

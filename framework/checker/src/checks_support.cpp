@@ -132,21 +132,6 @@ att_create_info create_info(uint32_t frame) {
   return ci;
 }
 
-att_output blank_output() {
-  att_output o;
-  std::memset(&o, 0, sizeof o);
-  o.hdr.type = ATT_T_OUTPUT;
-  o.hdr.size = sizeof o;
-  return o;
-}
-
-att_init_info blank_init() {
-  att_init_info i;
-  std::memset(&i, 0, sizeof i);
-  i.hdr.type = ATT_T_INIT_INFO;
-  i.hdr.size = sizeof i;
-  return i;
-}
 
 std::string safe_text(const char *s) {
   return s ? std::string(s, strnlen(s, 1024)) : std::string("(NULL)");
@@ -208,7 +193,7 @@ const Recording &other_data() {
 Run run_updates(Instance &f, const std::vector<att_sample> &s, std::size_t begin, std::size_t end) {
   end = std::min(end, s.size());
   Run r;
-  r.out.assign(end > begin ? end - begin : 0, blank_output());
+  r.out.assign(end > begin ? end - begin : 0, make_output());
   r.rc.assign(r.out.size(), ATT_OK);
   for (std::size_t i = begin; i < end; ++i) r.rc[i - begin] = f.update(s[i], r.out[i - begin]);
   return r;

@@ -60,8 +60,6 @@ const att_filter_desc *find_desc(const Library &L, const std::string &id);
 // --- Instances -------------------------------------------------------------------------------------------
 
 att_create_info create_info(uint32_t frame);
-att_output blank_output();
-att_init_info blank_init();
 std::string safe_text(const char *s);
 // The v1 slots an instance table must hold (update_batch and get_extension may be absent).
 std::string table_problem(const att_filter *f, const att_filter_desc *d);
@@ -106,7 +104,7 @@ class Instance {
     return v;
   }
   void init(const att_init_info *in = nullptr) {
-    const att_init_info none = blank_init();
+    const att_init_info none = make_init_info();
     const att_result r = f_->initialize(f_, in ? in : &none);
     if (r != ATT_OK) fail("initialize returned " + code(r) + ": " + error());
   }

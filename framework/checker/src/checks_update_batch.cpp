@@ -32,7 +32,7 @@ struct Batch {
   }
   Run blank() const {
     Run r;
-    r.out.assign(s.size(), blank_output());
+    r.out.assign(s.size(), make_output());
     r.rc.assign(s.size(), ATT_OK);
     return r;
   }
@@ -64,7 +64,7 @@ void larger_structs(const Batch &b) {
     att_sample x = b.s[i];
     x.hdr.size = static_cast<uint32_t>(ss);
     std::memcpy(&sbuf[i * ss], &x, sizeof x);
-    att_output o = blank_output();
+    att_output o = make_output();
     std::memcpy(&obuf[i * os], &o, sizeof o);
   }
   b.f.init();
@@ -111,7 +111,7 @@ void stops_at_an_error(const Batch &b) {
   std::vector<att_sample> bad(b.s.begin(), b.s.begin() + 80);
   bad[k].t_ns = bad[k - 1].t_ns;
   b.f.init();
-  std::vector<att_output> outs(bad.size(), blank_output());
+  std::vector<att_output> outs(bad.size(), make_output());
   uint32_t done = 999;
   att_filter *raw = b.f.raw();
   const att_result r = raw->update_batch(raw, bad.data(), static_cast<uint32_t>(bad.size()), sizeof(att_sample),

@@ -31,12 +31,6 @@ std::string shortest(double v) {
   return buf;
 }
 
-std::string absolute(const std::string &path) {
-  std::error_code ec;
-  const fs::path a = fs::absolute(path, ec);
-  return ec ? path : a.lexically_normal().string();
-}
-
 // The values of one parameter set: the written ones (by descriptor) from `chosen`, defaults for the rest.
 std::vector<std::pair<std::string, std::string>> resolved(const att_filter_desc &d,
                                                           const std::vector<const ParamSetting *> &spec,
@@ -88,6 +82,12 @@ std::string param_value_text(const att_param_desc &d, const std::vector<double> 
   return v.size() == 1 ? o : o + "]";
 }
 
+std::string absolute_path(const std::string &path) {
+  std::error_code ec;
+  const fs::path a = fs::absolute(path, ec);
+  return ec || path.empty() ? path : a.lexically_normal().string();
+}
+
 std::vector<FilterProvenance> filter_provenance(const Graph &g) {
   std::vector<FilterProvenance> out;
   for (const FilterSpec &f : g.filters) {
@@ -95,7 +95,7 @@ std::vector<FilterProvenance> filter_provenance(const Graph &g) {
     p.name = f.name;
     p.plugin = f.entry.desc ? f.entry.desc->id : f.plugin;
     p.version = f.entry.desc && f.entry.desc->version ? f.entry.desc->version : "";
-    p.file = f.entry.library ? absolute(f.entry.library->path) : "";
+    p.file = f.entry.library ? absolute_path(f.entry.library->path) : "";
     p.frame = f.frame == ATT_FRAME_NED ? "ned" : "enu";
     p.gated = f.gated;
     if (f.entry.desc) {

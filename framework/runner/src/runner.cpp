@@ -42,13 +42,6 @@ void collect_problems(Run &run, const std::vector<uint8_t> &done, const std::vec
 
 }  // namespace
 
-// `path` made absolute (as written if that fails), so that run.json names the graph from anywhere.
-static std::string absolute_path(const std::string &path) {
-  std::error_code ec;
-  const fs::path a = fs::absolute(path, ec);
-  return ec || path.empty() ? path : a.lexically_normal().string();
-}
-
 Run::Run(const Graph &graph, const RunOptions &options)
     : g(graph),
       opt(options),

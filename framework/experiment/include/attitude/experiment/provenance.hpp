@@ -24,6 +24,10 @@ const char *attitude_version();
 // cartesian product of the written parameters' alternatives, the first parameter varying slowest.
 std::vector<FilterProvenance> filter_provenance(const Graph &g);
 
+// `path` made absolute and normalised, so that run.json names a file from anywhere (as given when empty or
+// when that fails).
+std::string absolute_path(const std::string &path);
+
 // A parameter value as run.json records it: the shortest decimal text that reads back to the same double
 // (integers without a decimal point), an enum's label, true/false, "[a, b, c]" for a vector.
 std::string param_value_text(const att_param_desc &d, const std::vector<double> &v);
