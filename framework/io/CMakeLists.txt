@@ -5,6 +5,7 @@ add_library(attitude_io STATIC
   src/broad.cpp
   src/mat5_check.cpp
   src/mat_file.cpp
+  src/output_files.cpp
   src/qualisys.cpp
   src/table_writer.cpp
   src/text_reader.cpp

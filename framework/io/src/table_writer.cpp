@@ -2,15 +2,12 @@
 #include <attitude/core/number_text.hpp>
 #include <attitude/io/table_writer.hpp>
 
-#include <atomic>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 namespace attitude {
 
@@ -110,31 +107,6 @@ std::string Table::to_json() const {
     o += "]";
   }
   return o + "\n]}\n";
-}
-
-void write_file_atomic(const std::string &path, const std::string &content) {
-  namespace fs = std::filesystem;
-  static std::atomic<unsigned long> counter{0};
-  const fs::path p(path);
-  std::error_code ec;
-  if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
-  if (ec) throw Error(path + ": cannot create folder " + p.parent_path().string() + ": " + ec.message());
-  const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-  {
-    std::FILE *f = std::fopen(tmp.c_str(), "wb");
-    if (!f) throw Error(path + ": cannot write (" + std::strerror(errno) + ")");
-    const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-    const bool closed = std::fclose(f) == 0;
-    if (!ok || !closed) {
-      std::remove(tmp.c_str());
-      throw Error(path + ": write failed (disk full?)");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(tmp.c_str());
-    throw Error(path + ": cannot rename the finished file into place (" + std::strerror(e) + ")");
-  }
 }
 
 }  // namespace attitude

@@ -1,5 +1,7 @@
-// A table of text cells rendered as aligned text, CSV or Markdown, and atomic file output.
+// A table of text cells rendered as aligned text, CSV or Markdown (written with write_file_atomic).
 #pragma once
+
+#include <attitude/io/output_files.hpp>
 
 #include <string>
 #include <vector>
@@ -23,10 +25,5 @@ struct Table {
 std::string fmt(double v, int decimals = 3);
 // CSV field quoting (RFC 4180).
 std::string csv_quote(const std::string &s);
-
-// Writes `content` to `path` so that `path` is either absent/old or complete: the data goes to a
-// temporary file in the same folder, which is renamed over `path` when complete. Creates parent folders.
-// Throws Error "<path>: ..." on failure (and removes the temporary file).
-void write_file_atomic(const std::string &path, const std::string &content);
 
 }  // namespace attitude
