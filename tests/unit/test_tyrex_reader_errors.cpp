@@ -227,6 +227,14 @@ TEST_CASE("phone readers: malformed lines are errors naming the file and line", 
                       Contains("timeAlignment.txt: 2 values, expected exactly one number"));
     write(d / "timeAlignment.txt", "0.98 s\n");
     CHECK_THROWS_WITH(read_android_recording(d.string()), Contains("timeAlignment.txt:1: 2 columns, expected 1"));
+    // An implausible offset (docs/robustness.md): it would move every sample away from the ground truth.
+    write(d / "timeAlignment.txt", "# offset\n1e300\n");
+    CHECK_THROWS_WITH(read_android_recording(d.string()),
+                      Contains("timeAlignment.txt:2: offset 1e+300 s, expected a phone -> mocap offset within a day"));
+    write(d / "timeAlignment.txt", "-86400.5\n");
+    CHECK_THROWS_WITH(read_android_recording(d.string()), Contains("timeAlignment.txt:1: offset -86400.5 s"));
+    write(d / "timeAlignment.txt", "-86400\n");
+    CHECK(read_android_recording(d.string()).time_alignment_s == -86400.0);
   }
   SECTION("iOS: attitude line and description") {
     const TempRoot tmp_d("bad-ios");
@@ -442,7 +450,22 @@ TEST_CASE("Qualisys: malformed files are errors naming the file and the field", 
   QtmSpec s = five_frames();
   s.rate = 0;
   write_qtm(p, s);
-  CHECK_THROWS_WITH(read_qualisys(p), Contains("bad.mat: variable 'Rec'.FrameRate: 0") && Contains("expected a finite value"));
+  CHECK_THROWS_WITH(read_qualisys(p),
+                    Contains("bad.mat: variable 'Rec'.FrameRate: 0 Hz, expected a frame rate in [1, 10000]"));
+  // Implausible rates (docs/robustness.md): a millionth of a hertz, and more than a mocap system films.
+  for (const auto &[rate, text] : {std::pair{1e-6, "1e-06 Hz"}, std::pair{20000.0, "20000 Hz"}}) {
+    s = five_frames();
+    s.rate = rate;
+    write_qtm(p, s);
+    CHECK_THROWS_WITH(read_qualisys(p),
+                      Contains(std::string("'Rec'.FrameRate: ") + text + ", expected a frame rate in [1, 10000]"));
+  }
+  for (const double rate : {1.0, 10000.0}) {  // the bounds are accepted
+    s = five_frames();
+    s.rate = rate;
+    write_qtm(p, s);
+    CHECK(read_qualisys(p).frame_rate_hz == rate);
+  }
   s = five_frames();
   s.frames = 7200;
   write_qtm(p, s);

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 namespace attitude {
@@ -17,9 +18,39 @@ constexpr const char *kCitation =
     "D. Laidig, M. Caruso, A. Cereatti, T. Seel, \"BROAD - A Benchmark for Robust Inertial Orientation "
     "Estimation\", Data 6(7), 72, 2021, https://doi.org/10.3390/data6070072";
 
+// An IMU's sampling rate: 1 Hz to 10 kHz (BROAD's is 285.7 Hz).
 void check_rate(double rate, const std::string &what) {
-  if (!std::isfinite(rate) || rate <= 0.0 || rate > 1e6)
-    throw Error(what + ": sampling rate " + std::to_string(rate) + " Hz, expected a finite value in (0, 1e6]");
+  if (!std::isfinite(rate) || rate < 1.0 || rate > 1e4) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", rate);
+    throw Error(what + ": sampling rate " + buf + " Hz, expected a value in [1, 10000]");
+  }
+}
+
+// The ground truth of one row: NaN components (or all zeros) mean none; a finite quaternion must be of unit
+// norm within 1 % (BROAD's are within 1e-10): anything else is damaged, and would be scored as garbage.
+Quat truth_of(double w, double x, double y, double z, const std::string &where) {
+  const Quat q(w, x, y, z);
+  if (!is_finite(q) || (w == 0 && x == 0 && y == 0 && z == 0)) return nan_quat();
+  const double n = std::sqrt(std::fma(w, w, std::fma(x, x, std::fma(y, y, z * z))));
+  if (!(std::fabs(n - 1.0) <= 0.01)) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.6g", n);
+    throw Error(where + ": ground-truth quaternion of norm " + buf + ", expected a unit quaternion (within 1 %)");
+  }
+  return q.normalized();
+}
+
+// BROAD CSV: the t column must be the sample times the declared rate gives (t0 + i / rate), within a
+// quarter of a sample period.
+void check_csv_time(double t, double t0, std::size_t i, double rate, const std::string &where) {
+  const double expected = t0 + static_cast<double>(i) / rate;
+  if (!std::isfinite(t) || !(std::fabs(t - expected) <= 0.25 / rate)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, ": column 't' is %.9g s, but sample %zu at the declared %.9g Hz is at %.9g s", t, i,
+                  rate, expected);
+    throw Error(where + buf + " (the times contradict sampling_rate_hz)");
+  }
 }
 
 int64_t sample_time_ns(std::size_t i, double rate) {
@@ -57,8 +88,9 @@ void check_finite_row(const double *v, std::size_t n, const std::string &what, s
 
 Recording read_broad_mat(const std::string &path) {
   const MatFile f(path);
-  const MatMatrix gyr = f.matrix("imu_gyr", 3), acc = f.matrix("imu_acc", 3), mag = f.matrix("imu_mag", 3);
-  const MatMatrix quat = f.matrix("opt_quat", 4);
+  const MatMatrix gyr = f.real_matrix("imu_gyr", 3), acc = f.real_matrix("imu_acc", 3),
+                  mag = f.real_matrix("imu_mag", 3);
+  const MatMatrix quat = f.real_matrix("opt_quat", 4);
   const MatMatrix move = f.matrix("movement");
   const double rate = f.scalar("sampling_rate");
   check_rate(rate, path + ": variable 'sampling_rate'");
@@ -93,8 +125,8 @@ Recording read_broad_mat(const std::string &path) {
     const double row[9] = {s.gyro.x, s.gyro.y, s.gyro.z, s.accel.x, s.accel.y, s.accel.z, s.mag.x, s.mag.y, s.mag.z};
     check_finite_row(row, 9, path + ": variables 'imu_gyr', 'imu_acc', 'imu_mag'", i);
     r.samples.push_back(s);
-    const Quat q(quat(i, 0), quat(i, 1), quat(i, 2), quat(i, 3));
-    r.truth.push_back(is_finite(q) && q.norm() > 0.5 ? q.normalized() : nan_quat());
+    r.truth.push_back(truth_of(quat(i, 0), quat(i, 1), quat(i, 2), quat(i, 3),
+                               path + ": variable 'opt_quat': row " + std::to_string(i + 1)));
     const double mv = move.data[i];
     if (!(mv == 0.0 || mv == 1.0))
       throw Error(path + ": variable 'movement': value " + std::to_string(mv) + " at row " + std::to_string(i + 1) +
@@ -173,9 +205,10 @@ Recording read_broad_csv(const std::string &path) {
     for (std::size_t c = 1; c <= 9; ++c)
       if (!std::isfinite(t.at(i, c)))
         throw Error(path + ":" + std::to_string(t.lines[i]) + ": column '" + kCols[c] + "' is not finite");
+    check_csv_time(t.at(i, 0), t.at(0, 0), i, rate, path + ":" + std::to_string(t.lines[i]));
     r.samples.push_back(s);
-    const Quat q(t.at(i, 10), t.at(i, 11), t.at(i, 12), t.at(i, 13));
-    r.truth.push_back(is_finite(q) && q.norm() > 0.5 ? q.normalized() : nan_quat());
+    r.truth.push_back(
+        truth_of(t.at(i, 10), t.at(i, 11), t.at(i, 12), t.at(i, 13), path + ":" + std::to_string(t.lines[i])));
   }
   check_recording(r);
   return r;

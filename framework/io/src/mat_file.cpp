@@ -44,17 +44,22 @@ MatMatrix matvar_to_matrix(const matvar_t *v, const std::string &what) {
     throw Error(what + ": " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + " values, more than the " +
                 std::to_string(kMaxElements) + " a recording's matrix may hold (damaged file?)");
   if (n > 0 && !v->data) throw Error(what + ": no data (truncated file?)");
+  auto as = [&](auto tag, const char *name, bool integer) {
+    convert<decltype(tag)>(v->data, n, v->nbytes, m.data, what);
+    m.class_name = name;
+    m.integer = integer;
+  };
   switch (v->class_type) {
-    case MAT_C_DOUBLE: convert<double>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_SINGLE: convert<float>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_INT8: convert<int8_t>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_UINT8: convert<uint8_t>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_INT16: convert<int16_t>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_UINT16: convert<uint16_t>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_INT32: convert<int32_t>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_UINT32: convert<uint32_t>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_INT64: convert<int64_t>(v->data, n, v->nbytes, m.data, what); break;
-    case MAT_C_UINT64: convert<uint64_t>(v->data, n, v->nbytes, m.data, what); break;
+    case MAT_C_DOUBLE: as(double{}, "double", false); break;
+    case MAT_C_SINGLE: as(float{}, "single", false); break;
+    case MAT_C_INT8: as(int8_t{}, "int8", true); break;
+    case MAT_C_UINT8: as(uint8_t{}, "uint8", true); break;
+    case MAT_C_INT16: as(int16_t{}, "int16", true); break;
+    case MAT_C_UINT16: as(uint16_t{}, "uint16", true); break;
+    case MAT_C_INT32: as(int32_t{}, "int32", true); break;
+    case MAT_C_UINT32: as(uint32_t{}, "uint32", true); break;
+    case MAT_C_INT64: as(int64_t{}, "int64", true); break;
+    case MAT_C_UINT64: as(uint64_t{}, "uint64", true); break;
     default: throw Error(what + ": not a numeric matrix (MATLAB class " + std::to_string(v->class_type) + ")");
   }
   if (v->data_size <= 0) throw Error(what + ": invalid element size");
@@ -84,6 +89,14 @@ MatMatrix MatFile::matrix(const std::string &name, std::size_t expected_cols) co
   if (expected_cols && m.cols != expected_cols)
     throw Error(what + ": shape " + std::to_string(m.rows) + "x" + std::to_string(m.cols) + ", expected N x " +
                 std::to_string(expected_cols));
+  return m;
+}
+
+MatMatrix MatFile::real_matrix(const std::string &name, std::size_t expected_cols) const {
+  MatMatrix m = matrix(name, expected_cols);
+  if (m.integer)
+    throw Error(path_ + ": variable '" + name + "': integer class " + m.class_name +
+                ", expected real values (double or single)");
   return m;
 }
 

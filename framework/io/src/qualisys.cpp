@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -189,8 +190,12 @@ MocapRecording read_qualisys(const std::string &path, const std::string &variabl
   m.start_frame = scalar_field(sv.get(), "StartFrame", what);
   const double frames = scalar_field(sv.get(), "Frames", what);
   m.frame_rate_hz = scalar_field(sv.get(), "FrameRate", what);
-  if (!std::isfinite(m.frame_rate_hz) || m.frame_rate_hz <= 0.0 || m.frame_rate_hz > 1e5)
-    throw Error(what + ".FrameRate: " + std::to_string(m.frame_rate_hz) + " Hz, expected a finite value in (0, 1e5]");
+  // A motion-capture system's frame rate: 1 Hz to 10 kHz (the TyrEx recordings' is 100 or 150 Hz).
+  if (!std::isfinite(m.frame_rate_hz) || m.frame_rate_hz < 1.0 || m.frame_rate_hz > 1e4) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", m.frame_rate_hz);
+    throw Error(what + ".FrameRate: " + buf + " Hz, expected a frame rate in [1, 10000]");
+  }
   // 2^32 frames: 2.3 years at 60 Hz (a count beyond it is a damaged file, and would not fit a size_t cast).
   if (!std::isfinite(frames) || frames < 0.0 || frames != std::floor(frames) || frames > 4294967296.0)
     throw Error(what + ".Frames: " + std::to_string(frames) + ", expected a non-negative integer up to 2^32");

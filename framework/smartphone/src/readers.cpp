@@ -6,6 +6,7 @@
 #include <attitude/sensors/align.hpp>
 #include <attitude/smartphone/readers.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -170,7 +171,16 @@ double read_time_alignment(const std::string &path) {
   const TextTable t = read_text_table(path, opt);
   if (t.rows() != 1)
     throw Error(path + ": " + std::to_string(t.rows()) + " values, expected exactly one number (the phone -> mocap offset, s)");
-  return t.values[0];
+  // The offset between two clocks started for one session: seconds (the development set's are -5.5 to 1.3 s).
+  // Beyond a day it is damaged, and would move every sample away from the ground truth.
+  const double tau = t.values[0];
+  if (!(std::fabs(tau) <= 86400.0)) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", tau);
+    throw Error(path + ":" + std::to_string(t.lines[0]) + ": offset " + buf +
+                " s, expected a phone -> mocap offset within a day (|offset| <= 86400 s)");
+  }
+  return tau;
 }
 
 PhoneRecording read_android_recording(const std::string &folder, const PhoneReadOptions &options) {

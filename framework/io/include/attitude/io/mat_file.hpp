@@ -16,6 +16,8 @@ namespace attitude {
 struct MatMatrix {
   std::size_t rows = 0, cols = 0;
   std::vector<double> data;  // data[r + c * rows]
+  const char *class_name = "double";  // the MATLAB class it was stored as ("double", "single", "int8", ...)
+  bool integer = false;               // stored as an integer class
   double operator()(std::size_t r, std::size_t c) const { return data[r + c * rows]; }
 };
 
@@ -31,6 +33,9 @@ class MatFile {
   // A real numeric variable (any integer or floating class) of rank 2, converted to double.
   // expected_cols = 0 accepts any column count. Throws Error naming the file and variable.
   MatMatrix matrix(const std::string &name, std::size_t expected_cols = 0) const;
+  // The same for a variable that holds measurements: an integer class (a sensor's raw counts, or a damaged
+  // file) is refused, since its values are not in the units the reader expects.
+  MatMatrix real_matrix(const std::string &name, std::size_t expected_cols = 0) const;
   double scalar(const std::string &name) const;
   std::string text(const std::string &name) const;  // a char array; "" if absent
 
