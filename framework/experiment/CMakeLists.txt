@@ -9,6 +9,7 @@ add_library(attitude_experiment STATIC
   src/inputs/tyrex.cpp
   src/kinds.cpp
   src/provenance.cpp
+  src/sweep.cpp
   src/results.cpp
   src/selection.cpp
   src/sinks/estimates.cpp
