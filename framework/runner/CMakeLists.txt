@@ -7,6 +7,7 @@ add_library(attitude_runner STATIC
   src/read.cpp
   src/resume.cpp
   src/output_dir.cpp
+  src/job_limit.cpp
   src/runner.cpp
   src/schedule.cpp
   src/score.cpp

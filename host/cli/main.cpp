@@ -231,7 +231,16 @@ int cmd_run(const std::string &graph_path, const std::vector<std::string> &paths
   o.interrupt = &g_interrupt;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  const RunSummary sum = run_graph(g, o);
+  RunSummary sum;
+  try {
+    sum = run_graph(g, o);
+  } catch (const GraphError &e) {  // refused before any job ran (too many jobs)
+    for (const auto &p : e.problems()) std::fprintf(stderr, "error: %s\n", p.c_str());
+    return kBadUsage;
+  } catch (const OutputBusy &e) {  // refused before any job ran (another run writes there)
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return kBadUsage;
+  }
   if (!quiet)
     for (const auto &f : sum.files)
       if (f.find("/estimates/") == std::string::npos && f.find("/series/") == std::string::npos)
@@ -281,6 +290,10 @@ int main(int argc, char **argv) {
   run->add_flag("--isolate", opt.isolate, "run each job in a child process: a plugin that crashes or hangs fails only its job");
   run->add_option("--job-timeout", opt.job_timeout_s, "seconds after which a job fails (with --isolate its process is killed)")
       ->check(CLI::NonNegativeNumber);
+  run->add_option("--max-jobs", opt.max_jobs,
+                  "refuse a graph making more jobs than this (default " + std::to_string(kDefaultMaxJobs) +
+                      "; counted over all shards)")
+      ->check(CLI::PositiveNumber);
   run->add_flag("--resume", opt.resume, "keep the finished jobs of the output folder's run.json (after an interruption)");
   run->add_option("--shard", shard, "run only the K-th of N disjoint slices of the jobs (K/N, 0 <= K < N); "
                                     "results go to <output>/shard-K-of-N unless -o is given; combine with `attitude merge`");

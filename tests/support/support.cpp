@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <unistd.h>
 
 namespace attitude::test {
@@ -108,6 +109,23 @@ std::string temp_dir(const std::string &name) {
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
+}
+
+void write_broad_csv(const Recording &r, const std::string &path) {
+  std::ofstream f(path);
+  f << "t,gx,gy,gz,ax,ay,az,mx,my,mz,qw,qx,qy,qz\n";
+  f.precision(12);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const att_sample &s = r.samples[i];
+    const Quat &q = r.truth[i];
+    f << static_cast<double>(s.t_ns) * 1e-9 << "," << s.gyro.x << "," << s.gyro.y << "," << s.gyro.z << "," << s.accel.x
+      << "," << s.accel.y << "," << s.accel.z << "," << s.mag.x << "," << s.mag.y << "," << s.mag.z << "," << q.w()
+      << "," << q.x() << "," << q.y() << "," << q.z() << "\n";
+  }
+  fs::path meta(path);
+  meta.replace_extension(".meta.json");
+  std::ofstream(meta) << "{\"sampling_rate_hz\": " << r.rate_hz << ", \"movement_intervals_samples_half_open\": [[0, "
+                      << r.size() << "]]}";
 }
 
 RunSummary run_graph_text(const std::string &name, const std::string &yaml) {

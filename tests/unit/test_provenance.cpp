@@ -116,8 +116,15 @@ TEST_CASE("run.json records every parameter as applied, the plugin and the versi
 TEST_CASE("an unwritable output folder or a sink writing outside it fails before any job", "[provenance]") {
   Graph g = parse_graph_text(
       "experiment: o\ninputs: [{type: broad, paths: [x.mat]}]\nfilters: [gyro]\n"
-      "sinks: [{type: metrics, metrics: [total_rmse], out: ../../escape}, {type: estimates, dir: /abs}]\n",
+      "sinks: [{type: metrics, metrics: [total_rmse], out: t}, {type: estimates}]\n",
       "o.yaml", "/tmp");
+  // parse_graph refuses these paths already (test_outputs.cpp); the run checks them again.
+  auto metrics = std::make_shared<MetricsSink>(dynamic_cast<const MetricsSink &>(*g.sinks[0].sink));
+  auto estimates = std::make_shared<EstimatesSink>(dynamic_cast<const EstimatesSink &>(*g.sinks[1].sink));
+  metrics->out = "../../escape";
+  estimates->dir = "/abs";
+  g.sinks[0].sink = metrics;
+  g.sinks[1].sink = estimates;
   const std::string ok_dir = test::temp_dir("outdir") + "/a/b";
   const auto bad = check_output_dir(g, ok_dir);
   REQUIRE(bad.size() == 2);

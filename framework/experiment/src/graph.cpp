@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -238,9 +239,11 @@ Graph parse_root(Ctx &c, const YAML::Node &root, const std::string &dir) {
   if (!root["experiment"]) {
     c.problems.push_back(c.file + ": experiment: missing (expected a short name for the results folder)");
   } else if (get_string(c, root["experiment"], "experiment", g.experiment)) {
-    bool ok = !g.experiment.empty();
+    bool ok = !g.experiment.empty() && g.experiment[0] != '.';  // it names a folder: not "." or ".."
     for (char ch : g.experiment) ok = ok && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.');
-    if (!ok) c.error(root["experiment"], "experiment", "'" + g.experiment + "': use letters, digits, '-', '_' and '.'");
+    if (!ok)
+      c.error(root["experiment"], "experiment",
+              "'" + g.experiment + "': use letters, digits, '-', '_' and '.' (not first)");
   }
   if (root["description"]) get_string(c, root["description"], "description", g.description);
   if (root["plugin_paths"]) get_string_list(c, root["plugin_paths"], "plugin_paths", g.plugin_paths);
@@ -339,23 +342,38 @@ std::string SourcePos::str() const {
   return file + ":" + std::to_string(line) + ":" + std::to_string(column);
 }
 
-std::string substitute(const std::string &s, const std::map<std::string, std::string> &vars, std::vector<std::string> *unknown) {
+std::string substitute(const std::string &s, const std::map<std::string, std::string> &vars,
+                       std::vector<std::string> *unknown, std::size_t max_bytes, bool *cut) {
   std::string out;
   std::size_t i = 0;
+  if (cut) *cut = false;
+  auto append = [&](const char *p, std::size_t n) {
+    if (n > max_bytes - out.size()) {
+      if (cut) *cut = true;
+      return false;
+    }
+    out.append(p, n);
+    return true;
+  };
   while (i < s.size()) {
     if (s[i] == '$' && i + 1 < s.size() && s[i + 1] == '{') {
       const std::size_t e = s.find('}', i + 2);
       if (e == std::string::npos) {
-        out += s.substr(i);
+        append(s.data() + i, s.size() - i);
         break;
       }
       const std::string name = s.substr(i + 2, e - i - 2);
-      if (auto it = vars.find(name); it != vars.end()) out += it->second;
-      else if (const char *env = std::getenv(name.c_str())) out += env;
-      else if (unknown) unknown->push_back(name);
+      bool ok = true;
+      if (auto it = vars.find(name); it != vars.end())
+        ok = append(it->second.data(), it->second.size());
+      else if (const char *env = std::getenv(name.c_str()))
+        ok = append(env, std::strlen(env));
+      else if (unknown)
+        unknown->push_back(name);
+      if (!ok) return out;
       i = e + 1;
     } else {
-      out += s[i++];
+      if (!append(&s[i++], 1)) return out;
     }
   }
   return out;
@@ -388,8 +406,17 @@ YAML::Node merge(const YAML::Node &base, const YAML::Node &over) {
   return out;
 }
 
+// Refuses a graph whose files together (`total` bytes so far) exceed kMaxGraphBytes.
+void check_graph_size(std::size_t &total, std::size_t more, const std::string &name) {
+  total += more;
+  if (total > kMaxGraphBytes)
+    throw GraphError({name + ": the graph" + (total > more ? " and its bases" : std::string()) + " make " +
+                      std::to_string(total) + " bytes of text, more than the limit of " +
+                      std::to_string(kMaxGraphBytes)});
+}
+
 // Resolves `base: other.yaml` (relative to the file's folder), up to 8 levels.
-YAML::Node with_bases(YAML::Node root, const std::string &name, const std::string &dir, int depth) {
+YAML::Node with_bases(YAML::Node root, const std::string &name, const std::string &dir, int depth, std::size_t &total) {
   if (!root.IsMap() || !root["base"]) return root;
   const YAML::Node b = root["base"];
   if (!b.IsScalar()) throw GraphError({name + ": base: expected the file name of another graph"});
@@ -406,7 +433,9 @@ YAML::Node with_bases(YAML::Node root, const std::string &name, const std::strin
     p.column = b.Mark().column + 1;
     throw GraphError({p.str() + ": base: " + e.what()});
   }
-  YAML::Node base = with_bases(load_yaml(text, path.string()), path.string(), path.parent_path().string(), depth + 1);
+  check_graph_size(total, text.size(), path.string());
+  YAML::Node base =
+      with_bases(load_yaml(text, path.string()), path.string(), path.parent_path().string(), depth + 1, total);
   YAML::Node over = YAML::Clone(root);
   over.remove("base");
   return merge(base, over);
@@ -417,7 +446,9 @@ YAML::Node with_bases(YAML::Node root, const std::string &name, const std::strin
 Graph parse_graph_text(const std::string &text, const std::string &name, const std::string &dir) {
   Ctx c;
   c.file = name;
-  YAML::Node root = with_bases(load_yaml(text, name), name, dir, 0);
+  std::size_t total = 0;
+  check_graph_size(total, text.size(), name);
+  YAML::Node root = with_bases(load_yaml(text, name), name, dir, 0, total);
   try {
     Graph g = parse_root(c, root, dir);
     g.text = YAML::Dump(root);
@@ -431,6 +462,11 @@ Graph parse_graph_text(const std::string &text, const std::string &name, const s
 }
 
 Graph parse_graph(const std::string &path) {
+  std::error_code size_ec;
+  const auto size = fs::file_size(path, size_ec);  // refused before it is read
+  if (!size_ec && size > kMaxGraphBytes)
+    throw GraphError({path + ": " + std::to_string(size) + " bytes, more than the limit of " +
+                      std::to_string(kMaxGraphBytes) + " for a graph"});
   const std::string text = read_file(path);
   std::error_code ec;
   const fs::path abs = fs::absolute(path, ec);

@@ -1,11 +1,11 @@
 #include "graph_yaml.hpp"
 
+#include <algorithm>
 #include <attitude/core/edit_distance.hpp>
 #include <attitude/core/number_text.hpp>
-
-#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 namespace attitude::graph_yaml {
@@ -34,6 +34,20 @@ SourcePos Ctx::pos(const YAML::Node &n) const {
 
 void Ctx::error(const YAML::Node &n, const std::string &field, const std::string &msg) {
   problems.push_back(pos(n).str() + ": " + field + ": " + msg);
+}
+
+std::string Ctx::expand(const YAML::Node &n, const std::string &field, const std::string &s,
+                        std::vector<std::string> *unknown) {
+  bool cut = false;
+  std::string out = substitute(s, vars, unknown, kMaxExpandedBytes - expanded, &cut);
+  expanded += out.size();
+  if (cut) {
+    error(n, field,
+          "substituting ${...} would make more than " + std::to_string(kMaxExpandedBytes) +
+              " bytes of text in this graph (a variable that expands to itself many times?)");
+    throw GraphError(problems);
+  }
+  return out;
 }
 
 const char *kind_name(const YAML::Node &n) {
@@ -78,7 +92,7 @@ bool get_string(Ctx &c, const YAML::Node &n, const std::string &field, std::stri
     return true;
   }
   std::vector<std::string> unknown;
-  out = substitute(n.Scalar(), c.vars, &unknown);
+  out = c.expand(n, field, n.Scalar(), &unknown);
   for (const auto &u : unknown)
     c.error(n, field, "unknown variable ${" + u + "} (define it under 'vars' or in the environment)");
   return unknown.empty();
@@ -100,12 +114,14 @@ void get_string_list(Ctx &c, const YAML::Node &n, const std::string &field, std:
   }
 }
 
-bool parse_double(const std::string &s, double &v) { return parse_number(s, v); }
+bool parse_double(const std::string &s, double &v) {
+  return parse_number(s, v);
+}
 
 bool get_double(Ctx &c, const YAML::Node &n, const std::string &field, double &out, double min, double max) {
   std::string s;
   double v = 0;
-  if (!n.IsScalar() || !parse_double(substitute(n.Scalar(), c.vars), v)) {
+  if (!n.IsScalar() || !parse_double(c.expand(n, field, n.Scalar()), v)) {
     c.error(n, field, "expected a finite number");
     return false;
   }
@@ -129,6 +145,25 @@ bool get_bool(Ctx &c, const YAML::Node &n, const std::string &field, bool &out) 
   }
   c.error(n, field, "expected true or false");
   return false;
+}
+
+void check_output_path(Ctx &c, const YAML::Node &n, const std::string &field, const std::string &path,
+                       bool may_be_empty) {
+  if (!n) return;
+  auto bad = [&](const std::string &why) { c.error(n, field, "'" + path + "': " + why); };
+  if (path.empty()) {
+    if (!may_be_empty) c.error(n, field, "empty: expected a path relative to the results folder");
+    return;
+  }
+  for (unsigned char ch : path)
+    if (ch < 0x20 || ch == 0x7f) return bad("control characters are not allowed in a file name");
+  const std::filesystem::path p(path);
+  if (p.is_absolute() || p.has_root_name() || p.has_root_directory())
+    return bad("expected a path relative to the results folder (absolute paths are not allowed)");
+  const std::filesystem::path norm = p.lexically_normal();
+  if (norm.empty() || norm == "." || norm == "./")
+    return bad("names the results folder itself; expected a file or folder in it");
+  if (*norm.begin() == "..") return bad("leaves the results folder; expected a path inside it");
 }
 
 }  // namespace attitude::graph_yaml

@@ -24,9 +24,14 @@ struct Ctx {
   // The recording properties every input of the graph provides (InputKind::properties, with recording and
   // input first), known once the inputs are parsed: what a sink's select.by may name.
   std::vector<std::string> recording_properties;
+  std::size_t expanded = 0;  // bytes produced by ${NAME} substitution so far (capped: kMaxExpandedBytes)
 
   SourcePos pos(const YAML::Node &n) const;
   void error(const YAML::Node &n, const std::string &field, const std::string &msg);
+  // `s` with ${NAME} substituted, within what is left of the graph's expansion budget. Past the budget the
+  // graph is refused at once (at `n`, `field`, with the problems found so far): nothing after it is read.
+  std::string expand(const YAML::Node &n, const std::string &field, const std::string &s,
+                     std::vector<std::string> *unknown = nullptr);
 };
 
 const char *kind_name(const YAML::Node &n);
@@ -39,5 +44,9 @@ void get_string_list(Ctx &c, const YAML::Node &n, const std::string &field, std:
 bool parse_double(const std::string &s, double &v);
 bool get_double(Ctx &c, const YAML::Node &n, const std::string &field, double &out, double min, double max);
 bool get_bool(Ctx &c, const YAML::Node &n, const std::string &field, bool &out);
+// A sink's file or folder: relative, inside the results folder after normalisation ("a/../b" is "b"),
+// without control characters; "" only where `may_be_empty`. Reports the field otherwise.
+void check_output_path(Ctx &c, const YAML::Node &n, const std::string &field, const std::string &path,
+                       bool may_be_empty);
 
 }  // namespace attitude::graph_yaml

@@ -63,11 +63,6 @@ void finish_sinks(RunEnd &end) {
       if (s.sink->after_tables() == last) s.sink->finish(end);
 }
 
-std::string safe_name(std::string s) {
-  for (char &c : s)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' || c == '=' || c == ','))
-      c = '_';
-  return s;
-}
+std::string safe_name(std::string s) { return safe_file_name(s); }
 
 }  // namespace attitude

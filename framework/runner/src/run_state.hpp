@@ -4,6 +4,7 @@
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/kinds.hpp>
 #include <attitude/experiment/results.hpp>
+#include <attitude/experiment/sweep.hpp>
 #include <attitude/runner/runner.hpp>
 #include <cstdint>
 #include <memory>
@@ -14,12 +15,6 @@
 #include "workers.hpp"
 
 namespace attitude {
-
-// The parameter combinations of one filter spec: the cartesian product of every parameter's alternatives.
-struct ParamSet {
-  std::vector<std::pair<const att_param_desc *, std::vector<double>>> values;
-  std::vector<std::pair<std::string, std::string>> swept;  // key, label of the swept ones
-};
 
 // One recording to read: recording `index` of an input's list.
 struct InputItem {
@@ -56,8 +51,11 @@ struct Run {
 
 // 1. The recordings of every input, listed (not read), and their summaries' names (jobs.cpp).
 void list_recordings(Run &run);
-// 2. The jobs, filter x parameter set x recording; this shard's share by index (jobs.cpp).
+// 2. The jobs, filter x parameter set x recording; this shard's share by index (jobs.cpp). Counted first:
+//    a graph making more than opt.max_jobs is refused (GraphError) before any is built.
 void enumerate_jobs(Run &run);
+// The warnings for the jobs that ran but scored no sample (their scores are null in run.json) (jobs.cpp).
+std::vector<std::string> unscored_warnings(const RunSummary &sum);
 // A job's result as far as it is known before it runs (jobs.cpp).
 void describe_job(const Run &run, const Job &job, JobResult &res);
 // 3. Which recordings this shard reads, and reading one: the detectors applied, its summary filled in,

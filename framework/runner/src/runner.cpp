@@ -1,6 +1,7 @@
 // run_graph: select the recordings, read them, run the jobs, hand the results to the sinks. Each step is a
 // file of its own (run_state.hpp lists them).
 #include <algorithm>
+#include <attitude/io/output_files.hpp>
 #include <attitude/io/table_writer.hpp>
 #include <attitude/report/report.hpp>
 #include <attitude/experiment/provenance.hpp>
@@ -32,6 +33,7 @@ void collect_problems(Run &run, const std::vector<uint8_t> &done, const std::vec
     if (auto it = rs.info.find("warnings"); it != rs.info.end())
       run.tell(RunMessage::warning, rs.name + ": " + it->second);
   }
+  for (const std::string &w : unscored_warnings(sum)) run.tell(RunMessage::warning, w);
   for (const auto &j : sum.jobs)
     if (!j.ok && sum.recordings[j.recording_index].ok && j.error.rfind("not run:", 0) != 0)
       sum.problems.push_back("job failed: filter '" + j.filter_label + "' on '" + j.recording + "': " + j.error);
@@ -52,7 +54,6 @@ Run::Run(const Graph &graph, const RunOptions &options)
   sum.graph_hash = graph_hash(g);
   sum.graph_text = g.text;
   sum.attitude_version = attitude_version();
-  sum.filters = filter_provenance(g);
   sum.shard = opt.shard;
   sum.shards = std::max<std::size_t>(1, opt.shards);
   sink_run = {out_dir, sum.shard, sum.shards};
@@ -80,6 +81,19 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   // 1. Which recordings, and 2. which jobs (filter x parameter set x recording, this shard's share).
   list_recordings(run);
   enumerate_jobs(run);
+  sum.filters = filter_provenance(g);  // lists every parameter set: after the job limit
+  // The results folder is this run's alone from here on; the temporaries a killed run left are removed,
+  // and so are the tables and reports an earlier run wrote (written again at the end: an interrupted run
+  // leaves none of an earlier run beside its run.json).
+  const OutputLock folder_lock(run.out_dir);
+  if (const std::size_t n = remove_stale_temporaries(run.out_dir))
+    run.tell(RunMessage::note,
+             "removed " + std::to_string(n) + " temporary file(s) a killed run left under " + run.out_dir);
+  for (const auto &sink : g.sinks)
+    for (const std::string &f : sink.sink->end_files()) {
+      std::error_code ec;
+      fs::remove(fs::path(run.out_dir) / f, ec);
+    }
   // 3. Which recordings this shard reads. They are read when their first job starts and released after
   //    their last one, so that memory follows the jobs in flight, not the number of recordings.
   const std::vector<uint8_t> needed = recordings_needed(run);

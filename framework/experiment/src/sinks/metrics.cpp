@@ -65,7 +65,7 @@ std::shared_ptr<const Sink> parse(Ctx &c, const YAML::Node &e, const std::string
         s->metrics.push_back(m);
       }
     }
-  if (e["out"]) get_string(c, e["out"], f + ".out", s->out);
+  if (e["out"] && get_string(c, e["out"], f + ".out", s->out)) check_output_path(c, e["out"], f + ".out", s->out, true);
   parse_print(c, e, f, s->print);
   parse_group_by(c, e, f, s->group_by);
   if (e["remove_offset"]) get_bool(c, e["remove_offset"], f + ".remove_offset", s->remove_offset);
@@ -253,6 +253,8 @@ Table sweep_table(const Graph &g, const MetricsSink &sink, const RunSummary &s, 
 }
 
 }  // namespace
+
+std::vector<std::string> MetricsSink::end_files() const { return table_files(out, {"", "-sweep", "-selection", "-cv"}); }
 
 void MetricsSink::finish(RunEnd &end) const {
   emit_table(metrics_table(end.graph, *this, end.summary), out, print, "", end);

@@ -30,7 +30,7 @@ std::shared_ptr<const Sink> parse(Ctx &c, const YAML::Node &e, const std::string
       s->stats.push_back(id);
     }
   }
-  if (e["out"]) get_string(c, e["out"], f + ".out", s->out);
+  if (e["out"] && get_string(c, e["out"], f + ".out", s->out)) check_output_path(c, e["out"], f + ".out", s->out, true);
   parse_print(c, e, f, s->print);
   parse_group_by(c, e, f, s->group_by);
   return s;
@@ -72,6 +72,8 @@ Table recording_stats_table(const Graph &g, const RecordingStatsSink &sink, cons
 }
 
 }  // namespace
+
+std::vector<std::string> RecordingStatsSink::end_files() const { return table_files(out, {""}); }
 
 void RecordingStatsSink::finish(RunEnd &end) const {
   emit_table(recording_stats_table(end.graph, *this, end.summary), out, print, "", end);

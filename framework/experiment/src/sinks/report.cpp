@@ -15,7 +15,7 @@ using namespace graph_yaml;
 
 std::shared_ptr<const Sink> parse(Ctx &c, const YAML::Node &e, const std::string &f) {
   auto s = std::make_shared<ReportSink>();
-  if (e["out"]) get_string(c, e["out"], f + ".out", s->out);
+  if (e["out"] && get_string(c, e["out"], f + ".out", s->out)) check_output_path(c, e["out"], f + ".out", s->out, false);
   return s;
 }
 

@@ -17,6 +17,8 @@ void parse_print(graph_yaml::Ctx &c, const YAML::Node &e, const std::string &f, 
 // and .json under the output folder: the files go to the summary's files and end.tables, a failure to its
 // problems.
 void emit_table(const Table &t, const std::string &out, bool print, const std::string &suffix, RunEnd &end);
+// The files emit_table writes for `out` and each of the suffixes (relative to the output folder; none for "").
+std::vector<std::string> table_files(const std::string &out, const std::vector<std::string> &suffixes);
 
 // `dir`, `recordings` and `every` of a sink writing files per recording.
 void parse_recording_files(graph_yaml::Ctx &c, const YAML::Node &e, const std::string &f, std::string &dir,

@@ -39,6 +39,7 @@ struct MetricsSink : Sink {
   SelectionRule select;
   bool wants_offset_removed() const override { return remove_offset; }
   std::vector<std::pair<std::string, std::string>> output_paths() const override { return {{"out", out}}; }
+  std::vector<std::string> end_files() const override;  // <out>, -sweep, -selection, -cv (.csv, .md, .json)
   void finish(RunEnd &end) const override;
 };
 
@@ -50,6 +51,7 @@ struct RecordingStatsSink : Sink {
   std::string group_by = "recording";
   bool reads_every_recording() const override { return true; }
   std::vector<std::pair<std::string, std::string>> output_paths() const override { return {{"out", out}}; }
+  std::vector<std::string> end_files() const override;
   void finish(RunEnd &end) const override;
 };
 
@@ -80,6 +82,7 @@ struct ReportSink : Sink {
   std::string out = "report.html";  // relative to the output folder
   bool after_tables() const override { return true; }
   std::vector<std::pair<std::string, std::string>> output_paths() const override { return {{"out", out}}; }
+  std::vector<std::string> end_files() const override { return {out.empty() ? "report.html" : out}; }
   void finish(RunEnd &end) const override;
 };
 

@@ -112,13 +112,20 @@ Graph parse_graph_text(const std::string &text, const std::string &name, const s
 // Resolves plugin ids and parameter values against the registry; throws GraphError listing every problem.
 void resolve_graph(Graph &g, const PluginRegistry &registry);
 
-// Expands ${NAME} in `s`: graph vars first, then GRAPH_DIR, then the environment. Unknown names are
-// reported through `unknown` (and left empty).
 // The folder of the project's machine-wide cache (the unpacked development set, tools/dev-datasets.sh):
 // ATTITUDE_CACHE, else $XDG_CACHE_HOME/attitude, else ~/.cache/attitude. Graphs see it as ${ATTITUDE_CACHE}.
 std::string attitude_cache_dir();
 
+// Limits checked before anything is built from a graph (docs/graph.md, "Limits"): the graph file and its
+// bases together, and all the text ${NAME} substitution produces in one graph.
+constexpr std::size_t kMaxGraphBytes = std::size_t(1) << 20;     // 1 MiB
+constexpr std::size_t kMaxExpandedBytes = std::size_t(1) << 20;  // 1 MiB
+
+// Expands ${NAME} in `s`: graph vars first, then GRAPH_DIR, then the environment. Unknown names are
+// reported through `unknown` (and left empty). The result stops short of max_bytes: then *cut is set (when
+// given) and the text so far is returned.
 std::string substitute(const std::string &s, const std::map<std::string, std::string> &vars,
-                       std::vector<std::string> *unknown = nullptr);
+                       std::vector<std::string> *unknown = nullptr, std::size_t max_bytes = kMaxExpandedBytes,
+                       bool *cut = nullptr);
 
 }  // namespace attitude

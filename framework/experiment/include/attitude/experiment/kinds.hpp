@@ -92,6 +92,10 @@ class Sink {
   // The paths it writes under the output folder, with the key that set each ({"out", "scores"}): each
   // must stay inside the folder (checked before any job runs).
   virtual std::vector<std::pair<std::string, std::string>> output_paths() const { return {}; }
+  // Every file finish() may write, relative to the output folder, whether or not this run's results make
+  // them all: a run removes them before its jobs start, so that an interrupted run leaves none of an earlier
+  // run's beside its run.json.
+  virtual std::vector<std::string> end_files() const { return {}; }
   // Every job has run (one unsharded, uninterrupted run, or a merge): tables, the report.
   virtual void finish(RunEnd &end) const;
 };
@@ -103,7 +107,8 @@ void finish_sinks(RunEnd &end);
 std::vector<std::string> input_kind_names();
 std::vector<std::string> sink_kind_names();
 
-// A recording or filter label as a file name (letters, digits and -_.=, kept; anything else '_').
+// A recording or filter label as a file name (safe_file_name, attitude/io/output_files.hpp: letters, digits
+// and -_.=, kept, anything else '_'; no leading '.'; long names shortened with a hash).
 std::string safe_name(std::string s);
 
 }  // namespace attitude

@@ -10,6 +10,7 @@
 #include <attitude/core/recording.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/results.hpp>
+#include <attitude/experiment/sweep.hpp>
 
 #include <atomic>
 #include <cstdio>
@@ -42,6 +43,7 @@ struct RunOptions {
                              // run stops at the next block of samples)
   bool resume = false;       // reuse the finished jobs of the output folder's run.json (same graph and shard)
   const std::atomic<bool> *interrupt = nullptr;  // set (e.g. by SIGINT): start no new job; finished ones are kept
+  std::size_t max_jobs = kDefaultMaxJobs;        // more jobs (over all shards) and the run is refused (GraphError)
 };
 
 // Statistics of a recording's data over its scored samples.
@@ -52,6 +54,9 @@ RecordingStats recording_stats(const Recording &r);
 Quat mean_error(const std::vector<Quat> &est, const std::vector<Quat> &truth, const std::vector<uint8_t> &mask);
 
 // Runs the graph, writes run.json and the table sinks under the output folder, and returns the summary.
+// Throws, before any job runs: GraphError when the graph makes more than options.max_jobs jobs
+// (attitude/runner/job_limit.hpp); OutputBusy when another run holds the output folder's lock
+// (attitude/io/output_files.hpp).
 RunSummary run_graph(const Graph &g, const RunOptions &options);
 
 // Every sink's end of a run (tables, then the report) over its summary: what `run_graph` does once every
