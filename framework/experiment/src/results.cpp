@@ -33,10 +33,22 @@ const std::vector<std::pair<const char *, double Scores::*>> &score_fields() {
   return f;
 }
 
-std::string scores_json(const Scores &s) {
+// Scores over no sample (nothing to score, or not computed) are null, not 0: a script must not read them as
+// perfect.
+// perfect; `why_none` then says why (as "not_scored").
+std::string scores_json(const Scores &s, const char *why_none) {
   std::string o = "{\"n\": " + std::to_string(s.n);
-  for (const auto &[id, field] : score_fields()) o += ", \"" + std::string(id) + "\": " + json_number(s.*field);
+  for (const auto &[id, field] : score_fields())
+    o += ", \"" + std::string(id) + "\": " + (s.n ? json_number(s.*field) : "null");
+  if (s.n == 0) o += std::string(", \"not_scored\": \"") + why_none + "\"";
   return o + "}";
+}
+
+// Why a job's scores (offset_removed: those without the mean error) are null.
+const char *why_not_scored(const JobResult &j, bool offset_removed) {
+  if (!j.ok) return "the job did not finish";
+  if (offset_removed && j.scores.n > 0) return "not computed: no sink of the graph sets remove_offset";
+  return "no scored sample has both an estimate and finite ground truth";
 }
 
 Scores scores_from(const YAML::Node &n) {
@@ -58,8 +70,8 @@ std::string job_json(const JobResult &j, const std::vector<std::string> *files) 
   o << "}, \"recording\": " << json_quote(j.recording) << ", \"recording_index\": " << j.recording_index
     << ", \"ok\": " << (j.ok ? "true" : "false") << ", \"error\": " << json_quote(j.error)
     << ", \"seconds\": " << json_number(j.seconds) << ", \"samples\": " << j.samples
-    << ",\n     \"scores\": " << scores_json(j.scores)
-    << ",\n     \"scores_offset_removed\": " << scores_json(j.scores_offset_removed);
+    << ",\n     \"scores\": " << scores_json(j.scores, why_not_scored(j, false))
+    << ",\n     \"scores_offset_removed\": " << scores_json(j.scores_offset_removed, why_not_scored(j, true));
   if (files) {
     o << ", \"files\": [";
     for (std::size_t k = 0; k < files->size(); ++k) o << (k ? ", " : "") << json_quote((*files)[k]);
