@@ -5,7 +5,7 @@
 # the framework included, with -fsanitize=fuzzer-no-link through CMAKE_C_FLAGS/CMAKE_CXX_FLAGS, so the
 # readers are coverage-instrumented). ATTITUDE_FUZZ=OFF: the same sources are linked with fuzz_main.cpp, a
 # main() that replays files, and CTest runs every target over its seed corpus and its regression inputs.
-set(ATTITUDE_FUZZ_TARGETS broad_mat broad_csv tyrex_text phone_recording qualisys manifest wmm graph run_json
+set(ATTITUDE_FUZZ_TARGETS broad_mat broad_csv tyrex_text phone_recording qualisys manifest wmm graph graph_expand run_json
     calibration_set)
 
 get_property(_fuzz_plugins GLOBAL PROPERTY ATTITUDE_PROJECT_PLUGINS)
@@ -41,9 +41,10 @@ foreach(name IN LISTS ATTITUDE_FUZZ_TARGETS)
   endif()
 endforeach()
 
-# The graph target resolves against the project's plugins.
+# The graph targets resolve against the project's plugins.
 if(_fuzz_plugins)
   add_dependencies(fuzz_graph ${_fuzz_plugins})
+  add_dependencies(fuzz_graph_expand ${_fuzz_plugins})
 endif()
 if(ATTITUDE_FUZZ)
   # clang links the sanitizer and libFuzzer runtimes statically into the executable, which exports their
