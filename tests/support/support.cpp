@@ -111,7 +111,7 @@ std::string temp_dir(const std::string &name) {
   return d.string();
 }
 
-void write_broad_csv(const Recording &r, const std::string &path) {
+void write_broad_csv(const Recording &r, const std::string &path, std::size_t first_scored) {
   std::ofstream f(path);
   f << "t,gx,gy,gz,ax,ay,az,mx,my,mz,qw,qx,qy,qz\n";
   f.precision(12);
@@ -124,8 +124,8 @@ void write_broad_csv(const Recording &r, const std::string &path) {
   }
   fs::path meta(path);
   meta.replace_extension(".meta.json");
-  std::ofstream(meta) << "{\"sampling_rate_hz\": " << r.rate_hz << ", \"movement_intervals_samples_half_open\": [[0, "
-                      << r.size() << "]]}";
+  std::ofstream(meta) << "{\"sampling_rate_hz\": " << r.rate_hz << ", \"movement_intervals_samples_half_open\": [["
+                      << first_scored << ", " << r.size() << "]]}";
 }
 
 RunSummary run_graph_text(const std::string &name, const std::string &yaml) {

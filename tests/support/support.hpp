@@ -49,8 +49,9 @@ std::vector<Quat> run_filter(FilterInstance &f, const Recording &r, const att_in
 // results under <temp_dir(name)>/out.
 RunSummary run_graph_text(const std::string &name, const std::string &yaml);
 
-// Writes a synthetic recording (with truth) as a BROAD CSV beside its .meta.json (rate, every sample scored).
-void write_broad_csv(const Recording &r, const std::string &path);
+// Writes a synthetic recording (with truth) as a BROAD CSV beside its .meta.json (rate, the samples from
+// `first_scored` on scored).
+void write_broad_csv(const Recording &r, const std::string &path, std::size_t first_scored = 0);
 
 // A fresh folder for files a test writes (under the system temp folder, unique per process and name).
 std::string temp_dir(const std::string &name);

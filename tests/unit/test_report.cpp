@@ -33,22 +33,6 @@ namespace fs = std::filesystem;
 namespace {
 
 // Writes a synthetic recording as a BROAD CSV + meta.json (every sample scored but the first second).
-void write_broad_csv(const Recording &r, const std::string &path) {
-  std::ofstream f(path);
-  f << "t,gx,gy,gz,ax,ay,az,mx,my,mz,qw,qx,qy,qz\n";
-  f.precision(12);
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    const att_sample &s = r.samples[i];
-    const Quat &q = r.truth[i];
-    f << static_cast<double>(s.t_ns) * 1e-9 << "," << s.gyro.x << "," << s.gyro.y << "," << s.gyro.z << "," << s.accel.x
-      << "," << s.accel.y << "," << s.accel.z << "," << s.mag.x << "," << s.mag.y << "," << s.mag.z << "," << q.w()
-      << "," << q.x() << "," << q.y() << "," << q.z() << "\n";
-  }
-  fs::path meta(path);
-  meta.replace_extension(".meta.json");
-  std::ofstream(meta) << "{\"sampling_rate_hz\": " << r.rate_hz << ", \"movement_intervals_samples_half_open\": [[100, "
-                      << r.size() << "]]}";
-}
 
 const char *kFilters =
     "  - gyro\n"
@@ -67,11 +51,11 @@ struct Folder {
     a.gyro_noise = 0.01;
     a.accel_noise = 0.05;
     a.mag_noise = 0.5;
-    write_broad_csv(synthesize(a), dir + "/a_walk.csv");
+    test::write_broad_csv(synthesize(a), dir + "/a_walk.csv", 100);
     SyntheticSpec b = a;
     b.segments = {{30, Vec3(-0.2, 0.1, 0.1)}, {30, Vec3(0.05, -0.3, 0.2)}};
     b.seed = 7;
-    write_broad_csv(synthesize(b), dir + "/b_turn.csv");
+    test::write_broad_csv(synthesize(b), dir + "/b_turn.csv", 100);
     std::ofstream(graph) << "experiment: rep\ndescription: Report test <&> \"quotes\"\n"
                          << "inputs:\n  - {type: broad, paths: [\"${GRAPH_DIR}/*.csv\"]}\n"
                          << "filters:\n"

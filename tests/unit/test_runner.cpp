@@ -26,22 +26,6 @@ namespace fs = std::filesystem;
 namespace {
 
 // Writes a synthetic recording as a BROAD CSV + meta.json (every sample scored).
-void write_broad_csv(const Recording &r, const std::string &path) {
-  std::ofstream f(path);
-  f << "t,gx,gy,gz,ax,ay,az,mx,my,mz,qw,qx,qy,qz\n";
-  f.precision(12);
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    const att_sample &s = r.samples[i];
-    const Quat &q = r.truth[i];
-    f << static_cast<double>(s.t_ns) * 1e-9 << "," << s.gyro.x << "," << s.gyro.y << "," << s.gyro.z << "," << s.accel.x
-      << "," << s.accel.y << "," << s.accel.z << "," << s.mag.x << "," << s.mag.y << "," << s.mag.z << "," << q.w() << ","
-      << q.x() << "," << q.y() << "," << q.z() << "\n";
-  }
-  fs::path meta(path);
-  meta.replace_extension(".meta.json");
-  std::ofstream(meta) << "{\"sampling_rate_hz\": " << r.rate_hz << ", \"movement_intervals_samples_half_open\": [[0, "
-                      << r.size() << "]]}";
-}
 
 struct Fixture {
   std::string dir = test::temp_dir("runner");
@@ -49,10 +33,10 @@ struct Fixture {
     SyntheticSpec a;
     a.duration_s = 5;
     a.segments = {{5, Vec3(0.1, 0.2, 0.3)}};
-    write_broad_csv(synthesize(a), dir + "/a_short.csv");
+    test::write_broad_csv(synthesize(a), dir + "/a_short.csv");
     SyntheticSpec b;
     b.segments = {{20, Vec3(-0.2, 0.1, 0.1)}};
-    write_broad_csv(synthesize(b), dir + "/b_long.csv");
+    test::write_broad_csv(synthesize(b), dir + "/b_long.csv");
     std::ofstream(dir + "/c_broken.csv") << "t,gx\n1,2\n";  // unreadable: wrong header
   }
   std::string graph(const std::string &filters, const std::string &pattern = "*.csv") const {

@@ -35,22 +35,6 @@ namespace fs = std::filesystem;
 namespace {
 
 // A synthetic recording as a BROAD CSV + meta.json (every sample scored).
-void write_broad_csv(const Recording &r, const std::string &path) {
-  std::ofstream f(path);
-  f << "t,gx,gy,gz,ax,ay,az,mx,my,mz,qw,qx,qy,qz\n";
-  f.precision(12);
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    const att_sample &s = r.samples[i];
-    const Quat &q = r.truth[i];
-    f << static_cast<double>(s.t_ns) * 1e-9 << "," << s.gyro.x << "," << s.gyro.y << "," << s.gyro.z << "," << s.accel.x
-      << "," << s.accel.y << "," << s.accel.z << "," << s.mag.x << "," << s.mag.y << "," << s.mag.z << "," << q.w() << ","
-      << q.x() << "," << q.y() << "," << q.z() << "\n";
-  }
-  fs::path meta(path);
-  meta.replace_extension(".meta.json");
-  std::ofstream(meta) << "{\"sampling_rate_hz\": " << r.rate_hz << ", \"movement_intervals_samples_half_open\": [[0, "
-                      << r.size() << "]]}";
-}
 
 // Three noisy recordings and a sweep: madgwick x 4 betas, mahony x 2 kp, gyro = 7 parameter sets, 21 jobs.
 struct Sweep {
@@ -66,7 +50,7 @@ struct Sweep {
       s.mag_noise = 0.5;
       s.gyro_bias = Vec3(0.002, -0.001, 0.003);
       s.seed = static_cast<uint64_t>(10 + i);
-      write_broad_csv(synthesize(s), dir + "/rec" + std::to_string(i) + ".csv");
+      test::write_broad_csv(synthesize(s), dir + "/rec" + std::to_string(i) + ".csv");
     }
   }
   // The graph file; `betas` lets a test make a different run of the same experiment.
