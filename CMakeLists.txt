@@ -82,6 +82,7 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)  # the results journal, results.sqlite (Debian: libsqlite3-dev)
 
 add_subdirectory(abi)
 add_subdirectory(plugins)

@@ -4,6 +4,8 @@
 add_library(attitude_runner STATIC
   src/execute.cpp
   src/jobs.cpp
+  src/job_identity.cpp
+  src/journal.cpp
   src/read.cpp
   src/resume.cpp
   src/output_dir.cpp
@@ -14,4 +16,4 @@ add_library(attitude_runner STATIC
 )
 target_include_directories(attitude_runner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(attitude_runner PUBLIC attitude_experiment attitude_report PRIVATE attitude_warnings yaml-cpp Threads::Threads)
+target_link_libraries(attitude_runner PUBLIC attitude_experiment attitude_report PRIVATE attitude_warnings yaml-cpp Threads::Threads SQLite::SQLite3)

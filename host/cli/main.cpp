@@ -19,6 +19,7 @@
 #include <attitude/io/table_writer.hpp>
 #include <attitude/report/report.hpp>
 #include <attitude/runner/output_dir.hpp>
+#include <attitude/runner/journal.hpp>
 #include <attitude/runner/runner.hpp>
 
 #include <CLI/CLI.hpp>
@@ -158,6 +159,22 @@ int cmd_merge(const std::vector<std::string> &dirs, const std::string &output_di
   merged.selections = selection_records(g, merged);
   write_file_atomic(out + "/run.json", run_to_json(merged));
   merged.files.push_back(out + "/run.json");
+  // The shards' journals, when every shard has one (shards written before the journal existed have none).
+  bool journals = true;
+  for (const auto &d : dirs) journals = journals && std::filesystem::exists(d + "/" + kJournalFile);
+  if (journals) {
+    try {
+      RunSummary header = merged;
+      header.shard = 0;
+      header.shards = 1;
+      merge_journals(dirs, out, journal_run(header));
+      merged.files.push_back(out + "/" + kJournalFile);
+    } catch (const std::exception &e) {
+      merged.problems.push_back(std::string("results journal: ") + e.what());
+    }
+  } else {
+    std::fprintf(stderr, "note: a shard has no %s: the merged folder gets none\n", kJournalFile);
+  }
   // The series files stay in the shards' folders.
   finish_run(g, merged, out, [](const std::string &text) { std::printf("%s\n", text.c_str()); }, dirs);
   for (const auto &f : merged.files) std::fprintf(stderr, "wrote %s\n", f.c_str());

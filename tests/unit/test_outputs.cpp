@@ -254,5 +254,6 @@ TEST_CASE("a recording named .. writes its estimates inside the sink's folder", 
   REQUIRE(sum.ok());
   std::set<std::string> files;
   for (const auto &f : sum.files) files.insert(fs::relative(f, opt.output_dir).string());
-  CHECK(files == std::set<std::string>{"estimates/_./madgwick.csv", "estimates/a/madgwick.csv", "run.json"});
+  CHECK(files == std::set<std::string>{"estimates/_./madgwick.csv", "estimates/a/madgwick.csv", "results.sqlite",
+                                      "run.json"});
 }

@@ -32,8 +32,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Writes a synthetic recording as a BROAD CSV + meta.json (every sample scored but the first second).
-
 const char *kFilters =
     "  - gyro\n"
     "  - {plugin: madgwick, params: {beta: [0.02, 0.2]}}\n"

@@ -25,8 +25,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Writes a synthetic recording as a BROAD CSV + meta.json (every sample scored).
-
 struct Fixture {
   std::string dir = test::temp_dir("runner");
   Fixture() {
@@ -222,7 +220,7 @@ TEST_CASE("an interrupted run keeps its finished jobs and resumes", "[runner][cl
   // Resume: only the rest runs; the result equals a run from scratch.
   std::string text;
   CHECK(run_cli("run --resume -o " + out + " " + graph, &text) == 0);
-  CHECK_THAT(text, Contains("resuming: " + std::to_string(ok) + " of 41 jobs were done"));
+  CHECK_THAT(text, Contains("resumed: " + std::to_string(ok) + " of 41 jobs reused (identity unchanged)"));
   const RunSummary whole = read_run_json(out + "/run.json");
   CHECK_FALSE(whole.interrupted);
   for (const auto &j : whole.jobs) CHECK(j.ok);

@@ -16,6 +16,7 @@
 #include <attitude/experiment/results.hpp>
 #include <attitude/io/table_writer.hpp>
 #include <attitude/io/text_reader.hpp>
+#include <attitude/runner/journal.hpp>
 #include <attitude/runner/runner.hpp>
 
 #include <catch2/catch.hpp>
@@ -100,7 +101,9 @@ RunSummary run(const Graph &g, const std::string &out, std::size_t shard = 0, st
 std::set<std::string> table_files(const std::string &dir) {
   std::set<std::string> f;
   for (const auto &e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file() && e.path().filename() != "run.json") f.insert(fs::relative(e.path(), dir).string());
+    if (e.is_regular_file() && e.path().filename() != "run.json" &&
+        e.path().filename().string().rfind(kJournalFile, 0) != 0)  // the journal is not a table
+      f.insert(fs::relative(e.path(), dir).string());
   return f;
 }
 

@@ -163,6 +163,16 @@ void parse_gate(Ctx &c, const YAML::Node &n, const std::string &f, GateSpec &gs)
   }
 }
 
+// A filter entry as its jobs' identity holds it: what changes its results besides the parameters (which
+// the identity holds as resolved): the plugin, the frame, the gate. Its name is only its label.
+std::string identity_text(const YAML::Node &e) {
+  if (!e.IsMap()) return YAML::Dump(e);
+  YAML::Node n = YAML::Clone(e);
+  n.remove("params");
+  n.remove("name");
+  return YAML::Dump(n);
+}
+
 void parse_filters(Ctx &c, const YAML::Node &n, Graph &g) {
   if (!n) {
     c.problems.push_back(c.file + ": filters: missing (expected a list of {plugin, params})");
@@ -178,6 +188,7 @@ void parse_filters(Ctx &c, const YAML::Node &n, Graph &g) {
     const std::string f = "filters[" + std::to_string(i) + "]";
     FilterSpec fs;
     fs.pos = c.pos(e);
+    fs.text = identity_text(e);
     if (e.IsScalar()) {  // shorthand: just the plugin id
       get_string(c, e, f, fs.plugin);
     } else if (e.IsMap()) {

@@ -71,6 +71,7 @@ void parse_inputs(Ctx &c, const YAML::Node &n, Graph &g) {
     }
     InputSpec in;
     in.pos = c.pos(e);
+    in.text = YAML::Dump(e);
     if (!e["type"]) {
       c.error(e, f + ".type", "missing (expected: " + types + ")");
       continue;

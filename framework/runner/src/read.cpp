@@ -1,6 +1,7 @@
 // Reading a run's recordings: which ones this shard reads, and reading one.
 #include <algorithm>
 
+#include "job_identity.hpp"
 #include "run_state.hpp"
 
 namespace attitude {
@@ -32,6 +33,14 @@ std::shared_ptr<const Recording> load_recording(Run &run, std::size_t i) {
     rs.ok = false;
     rs.error = e.what();
     return std::shared_ptr<const Recording>();
+  }
+  if (run.journal) {
+    try {
+      run.recording_ids[i] = recording_identity_text(run.g, *run.items[i].spec, *rec);
+    } catch (const std::exception &e) {  // its jobs run, but are not journalled (nor resumed)
+      run.tell(RunMessage::warning, rec->name + ": no identity (" + e.what() + "): its jobs are not kept in " +
+                                        kJournalFile);
+    }
   }
   for (const auto &sink : run.g.sinks) {
     std::vector<std::string> files;

@@ -5,6 +5,7 @@
 #include <attitude/experiment/kinds.hpp>
 #include <attitude/experiment/results.hpp>
 #include <attitude/experiment/sweep.hpp>
+#include <attitude/runner/journal.hpp>
 #include <attitude/runner/runner.hpp>
 #include <cstdint>
 #include <memory>
@@ -43,6 +44,11 @@ struct Run {
   std::vector<std::vector<ParamSet>> sets;            // per filter
   std::vector<Job> jobs;                              // this shard's
   bool offset_removal = false;                        // a sink wants the scores without the mean error
+  Journal *journal = nullptr;                         // where each finished job is committed
+  std::vector<std::string> recording_ids;             // per item: its identity's text once read ("" = not read)
+  std::vector<std::string> filter_ids;                // per filter: its identity's text
+  std::vector<std::string> identities;                // per job: its identity once its recording is read
+  std::vector<std::string> identity_texts;            // per job: what the identity hashes
   std::mutex mutex;                                   // sum.files and sum.problems, written by workers
   void tell(RunMessage kind, const std::string &text) const {
     if (opt.log) opt.log(kind, text);
@@ -62,13 +68,24 @@ void describe_job(const Run &run, const Job &job, JobResult &res);
 //    the sinks told (read.cpp).
 std::vector<uint8_t> recordings_needed(const Run &run);
 std::shared_ptr<const Recording> load_recording(Run &run, std::size_t i);
-// The jobs a previous, interrupted run of the same graph and shard finished, kept in run.sum.jobs (resume.cpp).
-std::vector<uint8_t> resume_jobs(Run &run);
+// Resuming (resume.cpp): the filters' identities (after enumerate_jobs); job k's identity once its recording
+// is read (false if the recording could not be read); whether a stored job of the same identity is reused
+// (then it is in run.sum.jobs[k]); committing a finished job to the journal.
+void prepare_identities(Run &run);
+bool identify_job(Run &run, std::size_t k);
+bool reuse_stored_job(Run &run, std::size_t k, std::vector<std::string> &files);
+void commit_job(Run &run, std::size_t k, const std::vector<std::string> &files);
+// The stored jobs replace the run's results at the end (what run.json and the tables are made from); a run
+// that was not interrupted then drops the stored jobs that are not its own.
+void results_from_journal(Run &run);
 // 4. One job in this process: its result and the files its sinks wrote (execute.cpp).
 void execute_job(const Run &run, RecordingPool &pool, const Job &job, JobResult &res, std::vector<std::string> &files);
-// Every job not done, chunk by chunk, in this process or each in a child; which ones ran (schedule.cpp).
-std::vector<uint8_t> run_jobs(Run &run, RecordingPool &pool, const std::vector<uint8_t> &needed,
-                              const std::vector<uint8_t> &done);
+// Every job, chunk by chunk, in this process or each in a child, or reused from the journal (schedule.cpp).
+struct JobsDone {
+  std::vector<uint8_t> ran;     // per job: it ran in this run
+  std::vector<uint8_t> reused;  // per job: its stored result was reused (--resume)
+};
+JobsDone run_jobs(Run &run, RecordingPool &pool, const std::vector<uint8_t> &needed);
 
 // Scoring (score.cpp): the estimates in the ground truth's frame, NaN where there is none; the QSF
 // detectors of an input applied to a recording.

@@ -8,6 +8,8 @@
 #include <attitude/runner/runner.hpp>
 #include <filesystem>
 
+#include <memory>
+
 #include "run_state.hpp"
 
 namespace attitude {
@@ -40,6 +42,38 @@ void collect_problems(Run &run, const std::vector<uint8_t> &done, const std::vec
   if (sum.interrupted)
     sum.problems.push_back("interrupted: " + std::to_string(not_run) + " of " + std::to_string(run.jobs.size()) +
                            " jobs did not run; rerun with --resume to finish");
+}
+
+// The output folder's journal: kept with --resume, emptied otherwise; the run's header recorded. A journal
+// that cannot be resumed from is set aside (a note says so) and the run starts a fresh one.
+std::unique_ptr<Journal> open_journal(Run &run) {
+  std::unique_ptr<Journal> j;
+  try {
+    if (run.opt.resume) {
+      try {
+        j = std::make_unique<Journal>(run.out_dir, true);
+        run.tell(RunMessage::note, "resuming from " + j->path() + ": " + std::to_string(j->size()) +
+                                       " finished job(s) stored; those whose identity is unchanged are reused");
+      } catch (const std::exception &e) {
+        run.tell(RunMessage::note, std::string(e.what()) + ": every job runs again");
+      }
+    }
+    if (!j) j = std::make_unique<Journal>(run.out_dir, false);
+    j->set_run(journal_run(run.sum));
+  } catch (const std::exception &e) {  // the jobs still run; nothing is kept for a resume
+    run.sum.problems.push_back(std::string("results journal: ") + e.what());
+    j.reset();
+  }
+  return j;
+}
+
+void report_reused(const Run &run, const std::vector<uint8_t> &reused) {
+  if (!run.opt.resume) return;
+  std::size_t n = 0;
+  for (auto r : reused) n += r;
+  run.tell(RunMessage::note, "resumed: " + std::to_string(n) + " of " + std::to_string(run.jobs.size()) +
+                                 " jobs reused (identity unchanged), " + std::to_string(run.jobs.size() - n) +
+                                 " run");
 }
 
 }  // namespace
@@ -98,11 +132,17 @@ RunSummary run_graph(const Graph &g, const RunOptions &opt) {
   //    their last one, so that memory follows the jobs in flight, not the number of recordings.
   const std::vector<uint8_t> needed = recordings_needed(run);
   RecordingPool pool(run.items.size(), [&](std::size_t i) { return load_recording(run, i); });
-  // 4. Run what a previous run did not finish.
+  // 4. Run the jobs, each committed to the results journal once finished; with --resume, a job whose
+  //    identity the journal holds is taken from it instead.
   sum.jobs.resize(run.jobs.size());
-  const std::vector<uint8_t> done = resume_jobs(run);
-  const std::vector<uint8_t> ran = run_jobs(run, pool, needed, done);
-  collect_problems(run, done, ran);
+  std::unique_ptr<Journal> journal = open_journal(run);
+  run.journal = journal.get();
+  prepare_identities(run);
+  const JobsDone done = run_jobs(run, pool, needed);
+  collect_problems(run, done.reused, done.ran);
+  report_reused(run, done.reused);
+  results_from_journal(run);  // run.json and the tables are made from the stored jobs
+  if (journal) sum.files.push_back(journal->path());
   // 5. run.json, then the sinks' end of the run (from the summary alone, as `attitude merge` does).
   try {
     const std::string path = (fs::path(run.out_dir) / "run.json").string();

@@ -29,6 +29,7 @@ void run_in_process(Schedule &s, const std::vector<std::size_t> &ks) {
     execute_job(run, s.pool, run.jobs[k], run.sum.jobs[k], files);
     s.pool.release(run.jobs[k].item);
     s.ran[k] = 1;
+    commit_job(run, k, files);
     std::lock_guard<std::mutex> lock(run.mutex);
     run.sum.files.insert(run.sum.files.end(), files.begin(), files.end());
     s.progress.step();
@@ -59,9 +60,9 @@ void run_isolated(Schedule &s, IsolatedPool &children, const std::vector<std::si
         s.pool.release(jobs[k].item);
         JobResult &res = run.sum.jobs[k];
         s.ran[k] = 1;
+        std::vector<std::string> files;
         if (o.completed) {
           try {
-            std::vector<std::string> files;
             res = job_from_json(o.payload, files);
             run.sum.files.insert(run.sum.files.end(), files.begin(), files.end());
           } catch (const std::exception &e) {
@@ -75,18 +76,36 @@ void run_isolated(Schedule &s, IsolatedPool &children, const std::vector<std::si
           res.ok = false;
           res.error = std::string(run.g.filters[jobs[k].filter_index].entry.desc->id) + ": " + o.failure;
         }
+        commit_job(run, k, files);
         s.progress.step();
       });
 }
 
+// The chunk's jobs whose stored result is reused (--resume): taken from the journal, their recording
+// released; the others are returned.
+std::vector<std::size_t> reuse_stored(Schedule &s, const std::vector<std::size_t> &ks, std::vector<uint8_t> &reused) {
+  Run &run = s.run;
+  std::vector<std::size_t> rest;
+  for (const std::size_t k : ks) {
+    std::vector<std::string> files;
+    if (!reuse_stored_job(run, k, files)) {
+      rest.push_back(k);
+      continue;
+    }
+    reused[k] = 1;
+    s.pool.release(run.jobs[k].item);
+    s.progress.skip();
+    run.sum.files.insert(run.sum.files.end(), files.begin(), files.end());
+  }
+  return rest;
+}
+
 }  // namespace
 
-std::vector<uint8_t> run_jobs(Run &run, RecordingPool &pool, const std::vector<uint8_t> &needed,
-                              const std::vector<uint8_t> &done) {
+JobsDone run_jobs(Run &run, RecordingPool &pool, const std::vector<uint8_t> &needed) {
   const auto &jobs = run.jobs;
-  std::size_t resumed = 0;
-  for (auto d : done) resumed += d;
-  Schedule s{run, pool, Progress(jobs.size() - resumed, run.opt.log), std::vector<uint8_t>(jobs.size(), 0)};
+  Schedule s{run, pool, Progress(jobs.size(), run.opt.log), std::vector<uint8_t>(jobs.size(), 0)};
+  std::vector<uint8_t> reused(jobs.size(), 0);
   // Jobs run a few recordings at a time: a chunk's recordings are read in parallel, its jobs run on the pool,
   // and each recording is released after its last job. Memory holds about `chunk` recordings, whatever their
   // number; reading stays parallel.
@@ -94,8 +113,7 @@ std::vector<uint8_t> run_jobs(Run &run, RecordingPool &pool, const std::vector<u
   for (std::size_t k = 0; k < jobs.size(); ++k) order[k] = k;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return jobs[a].item < jobs[b].item; });
-  for (std::size_t k = 0; k < jobs.size(); ++k)
-    if (!done[k]) pool.expect(jobs[k].item);
+  for (std::size_t k = 0; k < jobs.size(); ++k) pool.expect(jobs[k].item);
   // Recordings no job reads (the statistics of every recording on shard 0): read, summarised, released.
   {
     std::vector<std::size_t> only_stats;
@@ -111,7 +129,7 @@ std::vector<uint8_t> run_jobs(Run &run, RecordingPool &pool, const std::vector<u
   const std::size_t chunk = std::max<std::size_t>(2, 2 * static_cast<std::size_t>(workers));
   IsolatedPool children(workers, run.opt.job_timeout_s);
   for (std::size_t begin = 0; begin < order.size();) {
-    // The next chunk: the jobs (not resumed) of the next `chunk` recordings.
+    // The next chunk: the jobs of the next `chunk` recordings.
     std::vector<std::size_t> ks, chunk_items;
     std::size_t end = begin;
     for (; end < order.size(); ++end) {
@@ -120,19 +138,21 @@ std::vector<uint8_t> run_jobs(Run &run, RecordingPool &pool, const std::vector<u
         if (chunk_items.size() == chunk) break;
         chunk_items.push_back(item);
       }
-      if (!done[order[end]]) ks.push_back(order[end]);
+      ks.push_back(order[end]);
     }
     begin = end;
     if (ks.empty()) continue;
     parallel_for(chunk_items.size(), run.threads, [&](std::size_t n) {
       if (pool.expected(chunk_items[n]) && !s.interrupted()) pool.acquire(chunk_items[n]);
     });
+    ks = reuse_stored(s, ks, reused);
+    if (ks.empty()) continue;
     if (run.opt.isolate)
       run_isolated(s, children, ks);
     else
       run_in_process(s, ks);
   }
-  return std::move(s.ran);
+  return {std::move(s.ran), std::move(reused)};
 }
 
 }  // namespace attitude

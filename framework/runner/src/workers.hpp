@@ -20,20 +20,23 @@ namespace attitude {
 class Progress {
  public:
   Progress(std::size_t total, const RunLog &log) : total_(total), log_(log), start_(clock::now()) {}
+  // A job that needs no run (its stored result is reused): one fewer to wait for.
+  void skip() { --total_; }
   void step() {
     const std::size_t d = ++done_;
     if (!log_) return;
     std::lock_guard<std::mutex> lock(m_);
     const double el = std::chrono::duration<double>(clock::now() - start_).count();
-    const double eta = d ? el / static_cast<double>(d) * static_cast<double>(total_ - d) : 0.0;
+    const std::size_t total = total_.load();
+    const double eta = d ? el / static_cast<double>(d) * static_cast<double>(total - d) : 0.0;
     char buf[128];
-    std::snprintf(buf, sizeof buf, "%zu/%zu jobs, %.1f s elapsed, ~%.1f s left", d, total_, el, eta);
+    std::snprintf(buf, sizeof buf, "%zu/%zu jobs, %.1f s elapsed, ~%.1f s left", d, total, el, eta);
     log_(RunMessage::progress, buf);
   }
 
  private:
   using clock = std::chrono::steady_clock;
-  std::size_t total_;
+  std::atomic<std::size_t> total_;
   const RunLog &log_;
   clock::time_point start_;
   std::atomic<std::size_t> done_{0};

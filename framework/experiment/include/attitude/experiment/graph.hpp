@@ -43,6 +43,7 @@ struct InputSpec {
   std::string type;                           // its kind (attitude/experiment/kinds.hpp): broad, tyrex
   std::vector<QsfDetector> detectors;         // QSF detectors run on every recording of this input
   std::shared_ptr<const InputConfig> config;  // the kind's own options, as it parsed them
+  std::string text;  // its YAML entry (bases merged, ${NAME} as written): part of its jobs' identity
 };
 
 // A parameter value as written in YAML, before the plugin's descriptor gives it a type and count.
@@ -82,6 +83,7 @@ struct FilterSpec {
   bool gated = false;
   GateSpec gate;       // when gated
   FilterEntry entry;   // set by resolve_graph()
+  std::string text;    // its YAML entry but its name and params (${NAME} as written): part of its jobs' identity
 };
 
 struct SinkSpec {
