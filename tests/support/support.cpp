@@ -1,18 +1,19 @@
 #include "support.hpp"
 
-#include <attitude/core/error.hpp>
-#include <attitude/io/table_writer.hpp>
-#include <attitude/runner/runner.hpp>
-#include <attitude/experiment/graph.hpp>
-
-#include <catch2/catch.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <attitude/core/error.hpp>
+#include <attitude/experiment/graph.hpp>
+#include <attitude/io/table_writer.hpp>
+#include <attitude/io/text_reader.hpp>
+#include <attitude/runner/runner.hpp>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 namespace attitude::test {
 
@@ -35,8 +36,10 @@ const FilterEntry &filter(const std::string &id) {
 
 std::string datasets() {
   std::string d;
-  if (const char *env = std::getenv("ATTITUDE_DATASETS"); env && *env) d = env;
-  else d = ATTITUDE_TEST_DEFAULT_DATASETS;
+  if (const char *env = std::getenv("ATTITUDE_DATASETS"); env && *env)
+    d = env;
+  else
+    d = ATTITUDE_TEST_DEFAULT_DATASETS;
   std::error_code ec;
   return fs::is_directory(d, ec) ? d : std::string();
 }
@@ -52,7 +55,8 @@ std::vector<std::string> csv_fields(const std::string &line) {
   std::string cur;
   bool quoted = false;
   for (char ch : line) {
-    if (ch == '"') quoted = !quoted;
+    if (ch == '"')
+      quoted = !quoted;
     else if (ch == ',' && !quoted) {
       f.push_back(cur);
       cur.clear();
@@ -70,7 +74,9 @@ std::string dataset_file(const std::string &relative) {
   return (fs::path(d) / relative).string();
 }
 
-std::string test_plugin_dir() { return ATTITUDE_TEST_PLUGIN_DIR; }
+std::string test_plugin_dir() {
+  return ATTITUDE_TEST_PLUGIN_DIR;
+}
 
 const FilterEntry &test_plugin_filter(const std::string &name) {
   static std::map<std::string, FilterEntry> loaded;
@@ -83,7 +89,9 @@ const FilterEntry &test_plugin_filter(const std::string &name) {
   }
   return it->second;
 }
-std::string source_dir() { return ATTITUDE_SOURCE_DIR; }
+std::string source_dir() {
+  return ATTITUDE_SOURCE_DIR;
+}
 
 FilterInstance make_filter(const std::string &id, const std::map<std::string, double> &params, uint32_t frame) {
   FilterInstance f(filter(id), frame);
@@ -99,7 +107,8 @@ std::vector<Quat> run_filter(FilterInstance &f, const Recording &r, const att_in
   INFO(st.message);
   REQUIRE(st.ok);
   std::vector<Quat> q(outs.size());
-  for (std::size_t i = 0; i < outs.size(); ++i) q[i] = (outs[i].valid & ATT_O_ATTITUDE) ? to_quat(outs[i].q) : nan_quat();
+  for (std::size_t i = 0; i < outs.size(); ++i)
+    q[i] = (outs[i].valid & ATT_O_ATTITUDE) ? to_quat(outs[i].q) : nan_quat();
   if (outputs) *outputs = std::move(outs);
   return q;
 }
@@ -128,6 +137,15 @@ void write_broad_csv(const Recording &r, const std::string &path, std::size_t fi
                       << first_scored << ", " << r.size() << "]]}";
 }
 
+int run_cli(const std::string &args, std::string *out, std::string *err) {
+  static const std::string dir = temp_dir("cli");
+  const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
+  const int rc = std::system(cmd.c_str());
+  if (out) *out = read_file(dir + "/out") + read_file(dir + "/err");
+  if (err) *err = read_file(dir + "/err");
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
 RunSummary run_graph_text(const std::string &name, const std::string &yaml) {
   const std::string dir = temp_dir(name);
   const std::string path = dir + "/graph.yaml";
@@ -148,13 +166,16 @@ att_init_info init_with_attitude(const Quat &q) {
   return i;
 }
 
-double angle_deg(const Quat &a, const Quat &b) { return qad(a, b) * kDeg; }
+double angle_deg(const Quat &a, const Quat &b) {
+  return qad(a, b) * kDeg;
+}
 
 Vec3 magnet_near_static_device(double t) {
   if (t < 6.0 || t > 12.0) return Vec3::Zero();
   constexpr double pi = 3.14159265358979323846;
   const double s = std::min({1.0, (t - 6.0) / 0.5, (12.0 - t) / 0.5});
-  const Vec3 fl(25 * std::sin(2 * pi * 1.3 * t), 20 * std::sin(2 * pi * 0.7 * t + 1), 30 * std::sin(2 * pi * 2.1 * t + 2));
+  const Vec3 fl(25 * std::sin(2 * pi * 1.3 * t), 20 * std::sin(2 * pi * 0.7 * t + 1),
+                30 * std::sin(2 * pi * 2.1 * t + 2));
   return s * (Vec3(180, -140, 150) + fl);
 }
 

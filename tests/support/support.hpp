@@ -53,6 +53,11 @@ RunSummary run_graph_text(const std::string &name, const std::string &yaml);
 // `first_scored` on scored).
 void write_broad_csv(const Recording &r, const std::string &path, std::size_t first_scored = 0);
 
+// Runs the `attitude` program with `args` (a shell command line's arguments) and returns its exit status
+// (-1 if it did not exit). `out` gets its standard output followed by its standard error; `err` the standard
+// error alone.
+int run_cli(const std::string &args, std::string *out = nullptr, std::string *err = nullptr);
+
 // A fresh folder for files a test writes (under the system temp folder, unique per process and name).
 std::string temp_dir(const std::string &name);
 

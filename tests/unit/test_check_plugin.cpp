@@ -58,16 +58,6 @@ PluginCheckReport expect_only_failure(const std::string &file, const std::string
   return rep;
 }
 
-int run_cli(const std::string &args, std::string *out) {
-  const std::string file = test::temp_dir("check-plugin-cli") + "/out.txt";
-  const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " >" + file + " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  std::ifstream in(file);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  *out = ss.str();
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
 
 }  // namespace
 
@@ -186,16 +176,16 @@ TEST_CASE("check-plugin: the check and filter options select what runs", "[check
 TEST_CASE("check-plugin: the command's exit status and report", "[check-plugin]") {
   std::string out;
   const std::string good = std::string(ATTITUDE_TEST_BUILD_PLUGIN_DIR) + "/madgwick.so";
-  CHECK(run_cli("check-plugin " + good, &out) == 0);
+  CHECK(test::run_cli("check-plugin " + good, &out) == 0);
   CHECK_THAT(out, Contains("pass  negotiate") && Contains(" filter madgwick") && Contains("pass  realtime") &&
                       Contains("0 failed") && Contains("conforms"));
-  CHECK(run_cli("check-plugin " + good + " " + test_plugin("conjugate"), &out) == 1);
+  CHECK(test::run_cli("check-plugin " + good + " " + test_plugin("conjugate"), &out) == 1);
   CHECK_THAT(out, Contains("FAIL  conventions") && Contains("1 failed") && Contains("does NOT conform"));
-  CHECK(run_cli("check-plugin /nonexistent/plugin.so", &out) == 2);
+  CHECK(test::run_cli("check-plugin /nonexistent/plugin.so", &out) == 2);
   CHECK_THAT(out, Contains("/nonexistent/plugin.so: no such plugin file"));
-  CHECK(run_cli("check-plugin --check no-such-check " + good, &out) == 2);
+  CHECK(test::run_cli("check-plugin --check no-such-check " + good, &out) == 2);
   CHECK_THAT(out, Contains("unknown check 'no-such-check'"));
-  CHECK(run_cli("check-plugin --filter nope " + good, &out) == 2);
+  CHECK(test::run_cli("check-plugin --filter nope " + good, &out) == 2);
   CHECK_THAT(out, Contains("no filter 'nope'"));
 }
 

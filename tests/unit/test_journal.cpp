@@ -68,13 +68,6 @@ std::string query(const std::string &file, const std::string &sql) {
   return out;
 }
 
-int run_cli(const std::string &args, std::string *out = nullptr) {
-  static const std::string dir = test::temp_dir("journal-cli");
-  const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
-  const int rc = std::system(cmd.c_str());
-  if (out) *out = read_file(dir + "/out") + read_file(dir + "/err");
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
 
 // Two short recordings and a graph over them with two filters (one swept): 2 x (1 + 2) = 6 jobs.
 struct Fixture {
@@ -237,9 +230,9 @@ TEST_CASE("attitude merge combines the shards' journals", "[journal][cli]") {
   Fixture fx;
   const std::string g = fx.graph();
   for (const char *k : {"0/2", "1/2"})
-    REQUIRE(run_cli("run -q --shard " + std::string(k) + " -o " + fx.dir + "/s" + k[0] + " " + g) == 0);
+    REQUIRE(test::run_cli("run -q --shard " + std::string(k) + " -o " + fx.dir + "/s" + k[0] + " " + g) == 0);
   CHECK(Journal(fx.dir + "/s0", true).size() + Journal(fx.dir + "/s1", true).size() == 6);
-  REQUIRE(run_cli("merge -o " + fx.dir + "/merged " + fx.dir + "/s0 " + fx.dir + "/s1") == 0);
+  REQUIRE(test::run_cli("merge -o " + fx.dir + "/merged " + fx.dir + "/s0 " + fx.dir + "/s1") == 0);
   const Journal merged(fx.dir + "/merged", true);
   CHECK(merged.size() == 6);
   CHECK(merged.run().shards == 1);
@@ -259,7 +252,7 @@ TEST_CASE("a run killed at random moments resumes to byte-identical tables", "[j
                        << "filters: [{plugin: test.sdk-probe, name: probe, "
                        << "params: {gain: {from: 0, to: 1, step: 0.05}, sleep_us: 100}}]\n"
                        << "sinks: [{type: metrics, out: table, print: false}, {type: estimates}]\n";
-  REQUIRE(run_cli("run -q -o " + fx.dir + "/whole " + graph) == 0);
+  REQUIRE(test::run_cli("run -q -o " + fx.dir + "/whole " + graph) == 0);
   const std::string whole = read_file(fx.dir + "/whole/table.csv");
   // 21 x 2 = 42 jobs of 401 samples sleeping 100 us each (40 ms a job, ~0.9 s on two threads): killed
   // between 30 and 600 ms, before the end (no table yet), at a different moment each time.
@@ -285,7 +278,7 @@ TEST_CASE("a run killed at random moments resumes to byte-identical tables", "[j
     REQUIRE(WIFSIGNALED(status));
     CHECK_FALSE(fs::exists(out + "/table.csv"));  // killed before the end
     std::string text;
-    CHECK(run_cli("run --resume -o " + out + " " + graph, &text) == 0);
+    CHECK(test::run_cli("run --resume -o " + out + " " + graph, &text) == 0);
     CHECK_THAT(text, Contains("of 42 jobs reused"));
     CHECK(read_file(out + "/table.csv") == whole);
     CHECK(Journal(out, true).size() == 42);

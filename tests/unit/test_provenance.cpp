@@ -24,13 +24,6 @@ namespace {
 
 const std::string kTrial = test::source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
 
-int run_cli(const std::string &args, std::string *out = nullptr) {
-  static const std::string dir = test::temp_dir("prov-cli");
-  const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
-  const int rc = std::system(cmd.c_str());
-  if (out) *out = std::string(read_file(dir + "/out")) + read_file(dir + "/err");
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
 
 const std::string &value_of(const std::vector<std::pair<std::string, std::string>> &set, const std::string &key) {
   for (const auto &kv : set)
@@ -150,7 +143,7 @@ TEST_CASE("attitude run -o /proc/nope fails at once with exit 2 and runs nothing
   std::ofstream(dir + "/g.yaml") << "experiment: nope\ninputs: [{type: broad, paths: [\"" << kTrial
                                  << "\"]}]\nfilters: [madgwick]\nsinks: [{type: metrics, metrics: [total_rmse]}]\n";
   std::string out;
-  CHECK(run_cli("run -q " + dir + "/g.yaml -o /proc/nope", &out) == 2);
+  CHECK(test::run_cli("run -q " + dir + "/g.yaml -o /proc/nope", &out) == 2);
   CHECK(out.find("error: /proc/nope: cannot create the output folder") != std::string::npos);
   CHECK(out.find("madgwick") == std::string::npos);  // no table: nothing ran
 }

@@ -206,13 +206,6 @@ std::vector<double> series_column(const std::string &path, const std::string &na
   return v;
 }
 
-int run_cli(const std::string &args, std::string *out = nullptr) {
-  static const std::string dir = test::temp_dir("report-cli");
-  const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
-  const int rc = std::system(cmd.c_str());
-  if (out) *out = read_file(dir + "/out") + read_file(dir + "/err");
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
 
 std::string strip_tags(const std::string &s) {
   std::string o;
@@ -261,7 +254,7 @@ TEST_CASE("the report is one well-formed page with every table, and nothing load
   // The CLI writes the same page (but for the date).
   std::string out;
   const std::string cli_file = test::temp_dir("report-cli-out") + "/r.html";
-  REQUIRE(run_cli("report " + folder().out + " -o " + cli_file, &out) == 0);
+  REQUIRE(test::run_cli("report " + folder().out + " -o " + cli_file, &out) == 0);
   CHECK_THAT(out, Contains("wrote " + cli_file));
   const std::string cli = read_file(cli_file);
   auto without_date = [](std::string s) {
@@ -510,7 +503,7 @@ TEST_CASE("missing series files leave out their plots; malformed inputs are erro
     fs::remove(d + "/run.json");
     CHECK_THROWS_WITH(report_html(d), Contains(d + "/run.json") && Contains("missing"));
     std::string out;
-    CHECK(run_cli("report " + d, &out) == 2);
+    CHECK(test::run_cli("report " + d, &out) == 2);
     CHECK_THAT(out, Contains(d + "/run.json"));
     CHECK_FALSE(fs::exists(d + "/report.html.tmp"));
     std::ofstream(d + "/run.json") << "{\"format\": \"attitude-run/1\", \"experiment\": ";
@@ -534,10 +527,10 @@ TEST_CASE("the report sink: parsed with its default, and written by attitude mer
   }
   const std::string base = test::temp_dir("report-shards");
   std::string out;
-  REQUIRE(run_cli("run -q --shard 0/2 -o " + base + "/s0 " + folder().graph, &out) == 0);
-  REQUIRE(run_cli("run -q --shard 1/2 -o " + base + "/s1 " + folder().graph, &out) == 0);
+  REQUIRE(test::run_cli("run -q --shard 0/2 -o " + base + "/s0 " + folder().graph, &out) == 0);
+  REQUIRE(test::run_cli("run -q --shard 1/2 -o " + base + "/s1 " + folder().graph, &out) == 0);
   CHECK_FALSE(fs::exists(base + "/s0/report.html"));  // a shard has no tables yet
-  REQUIRE(run_cli("merge " + base + "/s0 " + base + "/s1 -o " + base + "/m", &out) == 0);
+  REQUIRE(test::run_cli("merge " + base + "/s0 " + base + "/s1 -o " + base + "/m", &out) == 0);
   const std::string html = read_file(base + "/m/report.html");
   CHECK(count(html, "<table class=\"results\">") == 3);
   // The series stayed in the shards' folders; the merged report finds them there.

@@ -48,13 +48,6 @@ struct Fixture {
   }
 };
 
-int run_cli(const std::string &args, std::string *out = nullptr) {
-  static const std::string dir = test::temp_dir("cli");
-  const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
-  const int rc = std::system(cmd.c_str());
-  if (out) *out = read_file(dir + "/out") + read_file(dir + "/err");
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
 
 }  // namespace
 
@@ -129,30 +122,30 @@ TEST_CASE("parallel and serial runs give identical results", "[runner]") {
 TEST_CASE("the CLI: exit 0 on success, 1 when a job failed, 2 on a bad graph or usage", "[runner][cli]") {
   Fixture fx;
   std::string out;
-  CHECK(run_cli("run -q -o " + fx.dir + "/o1 " + fx.graph("  - gyro\n", "[ab]_*.csv"), &out) == 0);
+  CHECK(test::run_cli("run -q -o " + fx.dir + "/o1 " + fx.graph("  - gyro\n", "[ab]_*.csv"), &out) == 0);
   CHECK_THAT(out, Contains("gyro") && Contains("a_short") && Contains("b_long") && Contains("mean (2)"));
-  CHECK(run_cli("run -q -o " + fx.dir + "/o2 " + fx.graph("  - gyro\n"), &out) == 1);  // c_broken.csv
+  CHECK(test::run_cli("run -q -o " + fx.dir + "/o2 " + fx.graph("  - gyro\n"), &out) == 1);  // c_broken.csv
   CHECK_THAT(out, Contains("recording skipped") && Contains("c_broken.csv"));
-  CHECK(run_cli("run " + fx.graph("  - {plugin: gyro, params: {nope: 1}}\n"), &out) == 2);
+  CHECK(test::run_cli("run " + fx.graph("  - {plugin: gyro, params: {nope: 1}}\n"), &out) == 2);
   CHECK_THAT(out, Contains("g.yaml:") && Contains("has no parameter 'nope'"));
-  CHECK(run_cli("run /nonexistent.yaml", &out) == 2);
-  CHECK(run_cli("frobnicate", &out) == 2);
-  CHECK(run_cli("run", &out) == 2);
-  CHECK(run_cli("--help", &out) == 0);
+  CHECK(test::run_cli("run /nonexistent.yaml", &out) == 2);
+  CHECK(test::run_cli("frobnicate", &out) == 2);
+  CHECK(test::run_cli("run", &out) == 2);
+  CHECK(test::run_cli("--help", &out) == 0);
   CHECK_THAT(out, Contains("run") && Contains("plugins") && Contains("describe"));
 }
 
 TEST_CASE("the CLI lists plugins and describes parameters", "[runner][cli]") {
   std::string out;
-  CHECK(run_cli("plugins", &out) == 0);
+  CHECK(test::run_cli("plugins", &out) == 0);
   for (const char *id : {"madgwick", "mahony", "gyro", "triad", "c_complementary"}) CHECK_THAT(out, Contains(id));
   CHECK_THAT(out, Contains("realtime") && Contains("madgwick.so"));
-  CHECK(run_cli("describe madgwick", &out) == 0);
+  CHECK(test::run_cli("describe madgwick", &out) == 0);
   CHECK_THAT(out, Contains("beta") && Contains("rad/s") && Contains("[0, 10]") && Contains("0.08") &&
                       Contains("full|half") && Contains("runtime"));
-  CHECK(run_cli("describe madgwik", &out) == 2);
+  CHECK(test::run_cli("describe madgwik", &out) == 2);
   CHECK_THAT(out, Contains("did you mean 'madgwick'"));
-  CHECK(run_cli("plugins -p " + test::test_plugin_dir(), &out) == 0);
+  CHECK(test::run_cli("plugins -p " + test::test_plugin_dir(), &out) == 0);
   CHECK_THAT(out, Contains("4 plugin file problem(s):") && Contains("duplicate_id.so") && Contains("test.sdk-probe"));
 }
 
@@ -219,11 +212,11 @@ TEST_CASE("an interrupted run keeps its finished jobs and resumes", "[runner][cl
   CHECK(complete >= ok);
   // Resume: only the rest runs; the result equals a run from scratch.
   std::string text;
-  CHECK(run_cli("run --resume -o " + out + " " + graph, &text) == 0);
+  CHECK(test::run_cli("run --resume -o " + out + " " + graph, &text) == 0);
   CHECK_THAT(text, Contains("resumed: " + std::to_string(ok) + " of 41 jobs reused (identity unchanged)"));
   const RunSummary whole = read_run_json(out + "/run.json");
   CHECK_FALSE(whole.interrupted);
   for (const auto &j : whole.jobs) CHECK(j.ok);
-  CHECK(run_cli("run -q -o " + fx.dir + "/fresh " + graph) == 0);
+  CHECK(test::run_cli("run -q -o " + fx.dir + "/fresh " + graph) == 0);
   CHECK(read_file(out + "/table.csv") == read_file(fx.dir + "/fresh/table.csv"));
 }

@@ -8,8 +8,9 @@
 // recording (each job owns its plugin instance, the recording is read by the same code in every shard),
 // and the tables are computed from run.json alone, whose numbers are written with %.17g, which reads back
 // to the same double. So nothing may differ, apart from the jobs' wall times, which no table here shows.
-#include "support.hpp"
+#include <sys/wait.h>
 
+#include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/synthetic.hpp>
 #include <attitude/experiment/graph.hpp>
@@ -18,16 +19,14 @@
 #include <attitude/io/text_reader.hpp>
 #include <attitude/runner/journal.hpp>
 #include <attitude/runner/runner.hpp>
-
 #include <catch2/catch.hpp>
-
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
 #include <set>
-#include <sys/wait.h>
+
+#include "support.hpp"
 
 using namespace attitude;
 using Catch::Matchers::Contains;
@@ -57,16 +56,17 @@ struct Sweep {
   // The graph file; `betas` lets a test make a different run of the same experiment.
   std::string graph(const std::string &name = "g.yaml", const std::string &betas = "[0.02, 0.05, 0.1, 0.2]") const {
     const std::string p = dir + "/" + name;
-    std::ofstream(p) << "experiment: shards\n"
-                     << "inputs:\n  - {name: synth, type: broad, paths: [\"${GRAPH_DIR}/rec*.csv\"]}\n"
-                     << "filters:\n"
-                     << "  - {plugin: madgwick, params: {beta: " << betas << "}}\n"
-                     << "  - {plugin: mahony, params: {kp: [0.5, 1.0]}}\n"
-                     << "  - gyro\n"
-                     << "sinks:\n"
-                     << "  - {type: metrics, metrics: [broad, qad_mean, yaw_std], out: scores.csv}\n"
-                     << "  - {type: metrics, metrics: [total_rmse], remove_offset: true, group_by: input, out: offset}\n"
-                     << "  - {type: recording-stats, stats: [acc_norm_std, mag_norm_mean, duration_s], out: stats}\n";
+    std::ofstream(p)
+        << "experiment: shards\n"
+        << "inputs:\n  - {name: synth, type: broad, paths: [\"${GRAPH_DIR}/rec*.csv\"]}\n"
+        << "filters:\n"
+        << "  - {plugin: madgwick, params: {beta: " << betas << "}}\n"
+        << "  - {plugin: mahony, params: {kp: [0.5, 1.0]}}\n"
+        << "  - gyro\n"
+        << "sinks:\n"
+        << "  - {type: metrics, metrics: [broad, qad_mean, yaw_std], out: scores.csv}\n"
+        << "  - {type: metrics, metrics: [total_rmse], remove_offset: true, group_by: input, out: offset}\n"
+        << "  - {type: recording-stats, stats: [acc_norm_std, mag_norm_mean, duration_s], out: stats}\n";
     return p;
   }
   // Madgwick's four betas and the gyro, chosen leaving one recording out (three folds).
@@ -123,24 +123,18 @@ std::string merge_error(const std::vector<std::string> &dirs) {
   return "";
 }
 
-int run_cli(const std::string &args, std::string *err = nullptr) {
-  static const std::string dir = test::temp_dir("shard-cli");
-  const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " > " + dir + "/out 2> " + dir + "/err";
-  const int rc = std::system(cmd.c_str());
-  if (err) *err = read_file(dir + "/err");
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
 // Through the CLI: the whole run into <dir>/whole, three shards into <dir>/s0..s2, their merge into
 // <dir>/merged.
 void run_whole_shards_merge(const Sweep &sw, const std::string &graph, std::string &err) {
-  REQUIRE(run_cli("run -q -o " + sw.dir + "/whole " + graph, &err) == 0);
+  REQUIRE(test::run_cli("run -q -o " + sw.dir + "/whole " + graph, nullptr, &err) == 0);
   std::string dirs;
   for (int k = 0; k < 3; ++k) {
-    CHECK(run_cli("run -q --shard " + std::to_string(k) + "/3 -o " + sw.dir + "/s" + std::to_string(k) + " " + graph, &err) == 0);
+    CHECK(test::run_cli(
+              "run -q --shard " + std::to_string(k) + "/3 -o " + sw.dir + "/s" + std::to_string(k) + " " + graph,
+              nullptr, &err) == 0);
     dirs += " " + sw.dir + "/s" + std::to_string(k);
   }
-  CHECK(run_cli("merge" + dirs + " -o " + sw.dir + "/merged", &err) == 0);
+  CHECK(test::run_cli("merge" + dirs + " -o " + sw.dir + "/merged", nullptr, &err) == 0);
 }
 
 }  // namespace
@@ -222,7 +216,8 @@ TEST_CASE("more shards than jobs: the extra shards are empty and the merge is st
   }
 }
 
-TEST_CASE("merge refuses a missing shard, a duplicated shard, shards of another run and a corrupt run.json", "[shard]") {
+TEST_CASE("merge refuses a missing shard, a duplicated shard, shards of another run and a corrupt run.json",
+          "[shard]") {
   Sweep sw;
   const Graph g = load(sw.graph());
   std::vector<std::string> d;
@@ -242,13 +237,15 @@ TEST_CASE("merge refuses a missing shard, a duplicated shard, shards of another 
     fs::create_directories(sw.dir + "/fake-1");
     write_file_atomic(sw.dir + "/fake-1/run.json",
                       std::regex_replace(read_file(d[0] + "/run.json"), std::regex("\"shard\": 0,"), "\"shard\": 1,"));
-    CHECK_THAT(merge_error({d[0], sw.dir + "/fake-1", d[2]}), Contains("merge: job 0 (madgwick[beta=0.02] on rec0) is in two shards"));
+    CHECK_THAT(merge_error({d[0], sw.dir + "/fake-1", d[2]}),
+               Contains("merge: job 0 (madgwick[beta=0.02] on rec0) is in two shards"));
   }
   SECTION("shards of another run: a different graph, or another shard count") {
     const Graph other = load(sw.graph("other.yaml", "[0.02, 0.05, 0.1, 0.3]"));
     run(other, sw.dir + "/other-1", 1, 3);
-    CHECK(merge_error({d[0], sw.dir + "/other-1", d[2]}) == "merge: " + sw.dir + "/other-1 is from another run (experiment 'shards', graph " +
-                                                               sw.dir + "/other.yaml) than " + d[0]);
+    CHECK(merge_error({d[0], sw.dir + "/other-1", d[2]}) ==
+          "merge: " + sw.dir + "/other-1 is from another run (experiment 'shards', graph " + sw.dir +
+              "/other.yaml) than " + d[0]);
     run(g, sw.dir + "/of2-1", 1, 2);
     CHECK(merge_error({d[0], sw.dir + "/of2-1", d[2]}) ==
           "merge: " + sw.dir + "/of2-1 is shard 1/2 but " + d[0] + " is one of 3 shards");
@@ -267,7 +264,8 @@ TEST_CASE("merge refuses a missing shard, a duplicated shard, shards of another 
       return std::string();
     };
     CHECK_THAT(read_error(text.substr(0, text.size() / 2)), Contains(path + ":") && Contains("not valid JSON"));
-    CHECK_THAT(read_error("[1, 2, 3]\n"), Contains(path + ": not an attitude run file (format attitude-run/1 expected)"));
+    CHECK_THAT(read_error("[1, 2, 3]\n"),
+               Contains(path + ": not an attitude run file (format attitude-run/1 expected)"));
     CHECK_THAT(read_error(std::regex_replace(text, std::regex("\"jobs_total\": [0-9]+"), "\"jobs_total\": \"many\"")),
                Contains(path + ": malformed run file"));
     // Shard 1 of 3 holds jobs 1, 4, ..., all on the second of the three recordings.
@@ -294,35 +292,39 @@ TEST_CASE("the CLI: run --shard and merge give the unsharded tables, merge exits
     CHECK(read_file(sw.dir + "/merged/" + f) == read_file(sw.dir + "/whole/" + f));
   }
   // Refusals: nothing is written.
-  CHECK(run_cli("merge " + sw.dir + "/s0 " + sw.dir + "/s2 -o " + sw.dir + "/m2", &err) == 2);
+  CHECK(test::run_cli("merge " + sw.dir + "/s0 " + sw.dir + "/s2 -o " + sw.dir + "/m2", nullptr, &err) == 2);
   CHECK_THAT(err, Contains("error: merge: shard(s) 1 of 3 are missing"));
-  CHECK(run_cli("merge " + sw.dir + "/s0 " + sw.dir + "/s1 " + sw.dir + "/s1 " + sw.dir + "/s2 -o " + sw.dir + "/m2", &err) == 2);
+  CHECK(test::run_cli(
+            "merge " + sw.dir + "/s0 " + sw.dir + "/s1 " + sw.dir + "/s1 " + sw.dir + "/s2 -o " + sw.dir + "/m2",
+            nullptr, &err) == 2);
   CHECK_THAT(err, Contains("error: merge: shard 1 is given twice (" + sw.dir + "/s1)"));
-  CHECK(run_cli("merge " + sw.dir + "/s0 " + sw.dir + "/nowhere -o " + sw.dir + "/m2", &err) == 2);
+  CHECK(test::run_cli("merge " + sw.dir + "/s0 " + sw.dir + "/nowhere -o " + sw.dir + "/m2", nullptr, &err) == 2);
   CHECK_THAT(err, Contains("error: " + sw.dir + "/nowhere/run.json: cannot read"));
   CHECK_FALSE(fs::exists(sw.dir + "/m2"));
-  CHECK(run_cli("run -q --shard 3/3 " + graph, &err) == 2);
+  CHECK(test::run_cli("run -q --shard 3/3 " + graph, nullptr, &err) == 2);
   CHECK_THAT(err, Contains("--shard 3/3: expected K/N with 0 <= K < N"));
 }
 
 // A cross-validated selection is computed from the jobs' scores alone, so the merged shards give its
 // tables byte for byte, and run.json records the rule and its folds (three recordings: three folds).
-TEST_CASE("the CLI: a cross-validated selection from merged shards equals the unsharded one", "[shard][cli][selection]") {
+TEST_CASE("the CLI: a cross-validated selection from merged shards equals the unsharded one",
+          "[shard][cli][selection]") {
   Sweep sw;
   const std::string graph = sw.selection_graph();
   std::string err;
   run_whole_shards_merge(sw, graph, err);
   const std::set<std::string> files = table_files(sw.dir + "/whole");
-  for (const char *f : {"scores-selection.csv", "scores-selection.md", "scores-selection.json", "scores-cv.csv", "scores-cv.md",
-                        "scores-cv.json"})
+  for (const char *f : {"scores-selection.csv", "scores-selection.md", "scores-selection.json", "scores-cv.csv",
+                        "scores-cv.md", "scores-cv.json"})
     CHECK(files.count(f) == 1);
   CHECK(table_files(sw.dir + "/merged") == files);
   for (const auto &f : files) {
     INFO(f);
     CHECK(read_file(sw.dir + "/merged/" + f) == read_file(sw.dir + "/whole/" + f));
   }
-  const std::string folds = "\"selections\": [\n    {\"by\": \"recording\", \"metric\": \"total_rmse\", \"offset_removed\": false, "
-                            "\"problem\": \"\", \"folds\": {\"rec0\": [\"rec0\"], \"rec1\": [\"rec1\"], \"rec2\": [\"rec2\"]}}";
+  const std::string folds =
+      "\"selections\": [\n    {\"by\": \"recording\", \"metric\": \"total_rmse\", \"offset_removed\": false, "
+      "\"problem\": \"\", \"folds\": {\"rec0\": [\"rec0\"], \"rec1\": [\"rec1\"], \"rec2\": [\"rec2\"]}}";
   CHECK_THAT(read_file(sw.dir + "/whole/run.json"), Contains(folds));
   CHECK_THAT(read_file(sw.dir + "/merged/run.json"), Contains(folds));
   // Each fold's row: madgwick's set chosen on the two other recordings; the gyro's only set everywhere.
