@@ -198,7 +198,7 @@ TEST_CASE("tyrex: static gyroscope recordings give the README's gyro biases", "[
   }
 }
 
-// At rest a phone lying face up measures the specific force +g along its z axis (DESIGN.md: +g on the up
+// At rest a phone lying face up measures the specific force +g along its z axis (docs/benchmark-protocol.md: +g on the up
 // axis at rest). iOS writes -1 g there; the reader's a := -9.80665 a must give about +9.8 m/s^2. The raw
 // sensors are uncalibrated (README: e.g. Nexus5_d1 accelerometer bias -0.161 m/s^2 on z), so |a| is within
 // 0.2 m/s^2 of 9.80665, not exactly it.
