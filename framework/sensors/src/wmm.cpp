@@ -157,7 +157,10 @@ WmmModel select_wmm_model(const std::string &folder, double t) {
   return best;
 }
 
-GeomagneticField wmm_field(const WmmModel &model, const GeodeticPoint &p, double t) {
+namespace {
+
+// The date inside the model's validity, the point finite with its latitude in [-90, 90]; throws Error.
+void check_field_inputs(const WmmModel &model, const GeodeticPoint &p, double t) {
   if (!(t >= model.valid_from() && t <= model.valid_until())) {
     std::ostringstream s;
     s << model.source << ":1: date " << t << " outside the validity of " << model.name << " (" << model.valid_from() << " to "
@@ -171,31 +174,45 @@ GeomagneticField wmm_field(const WmmModel &model, const GeodeticPoint &p, double
       << " m) is not finite or its latitude is outside [-90, 90]";
     throw Error(s.str());
   }
-  const int N = model.max_degree;
+}
 
-  // Step 1: geodetic -> geocentric spherical. Radius of curvature in the prime vertical
-  // Rc = A / sqrt(1 - e^2 sin^2 phi); p = (Rc + h) cos phi; z = (Rc (1 - e^2) + h) sin phi;
-  // r = sqrt(p^2 + z^2); phi' = asin(z / r).
-  const double phi = p.latitude_deg * kDeg, lambda = p.longitude_deg * kDeg, h_km = p.height_m / 1000.0;
-  const double sphi = std::sin(phi), cphi = std::cos(phi);
+// Step 1: geodetic -> geocentric spherical. Radius of curvature in the prime vertical
+// Rc = A / sqrt(1 - e^2 sin^2 phi); p = (Rc + h) cos phi; z = (Rc (1 - e^2) + h) sin phi;
+// r = sqrt(p^2 + z^2); phi' = asin(z / r).
+struct Geocentric {
+  double phi, lambda;  // geodetic latitude and longitude, rad
+  double r;            // km
+  double phic;         // geocentric latitude phi', rad
+};
+
+Geocentric geocentric(const GeodeticPoint &p) {
+  Geocentric g;
+  g.phi = p.latitude_deg * kDeg;
+  g.lambda = p.longitude_deg * kDeg;
+  const double h_km = p.height_m / 1000.0;
+  const double sphi = std::sin(g.phi), cphi = std::cos(g.phi);
   const double rc = kSemiMajorKm / std::sqrt(1.0 - kEcc2 * sphi * sphi);
   const double pp = (rc + h_km) * cphi, zz = (rc * (1.0 - kEcc2) + h_km) * sphi;
-  const double r = std::sqrt(pp * pp + zz * zz);
-  const double phic = std::asin(zz / r);
+  g.r = std::sqrt(pp * pp + zz * zz);
+  g.phic = std::asin(zz / g.r);
+  return g;
+}
 
-  // Step 2: Gauss coefficients at t.
-  const double dt = t - model.epoch;
+// Step 3: Schmidt semi-normalised associated Legendre functions P_n^m(mu), mu = sin phi' (the cosine of
+// the geocentric colatitude theta), without the Condon-Shortley phase, by the standard recurrences
+//   P_0^0 = 1, P_1^1 = s, P_n^n = sqrt((2n - 1) / (2n)) s P_{n-1}^{n-1} (n >= 2),
+//   P_n^m = [(2n - 1) mu P_{n-1}^m - sqrt((n - 1)^2 - m^2) P_{n-2}^m] / sqrt(n^2 - m^2) (n > m),
+// with s = cos phi' = sin theta; dP/dtheta by differentiating the same recurrences (dmu/dtheta = -s,
+// ds/dtheta = mu), and dP/dphi' = -dP/dtheta. For Y' the report divides by cos phi'; here Q_n^m = P_n^m / s
+// (m >= 1) obeys the same linear recurrence with Q_1^1 = 1, so nothing is divided and the poles are regular.
+struct Legendre {
+  std::vector<double> P, dP, Q;  // by WmmModel::index(n, m)
+};
 
-  // Step 3: Schmidt semi-normalised associated Legendre functions P_n^m(mu), mu = sin phi' (the cosine of
-  // the geocentric colatitude theta), without the Condon-Shortley phase, by the standard recurrences
-  //   P_0^0 = 1, P_1^1 = s, P_n^n = sqrt((2n - 1) / (2n)) s P_{n-1}^{n-1} (n >= 2),
-  //   P_n^m = [(2n - 1) mu P_{n-1}^m - sqrt((n - 1)^2 - m^2) P_{n-2}^m] / sqrt(n^2 - m^2) (n > m),
-  // with s = cos phi' = sin theta; dP/dtheta by differentiating the same recurrences (dmu/dtheta = -s,
-  // ds/dtheta = mu), and dP/dphi' = -dP/dtheta. For Y' the report divides by cos phi'; here Q_n^m = P_n^m / s
-  // (m >= 1) obeys the same linear recurrence with Q_1^1 = 1, so nothing is divided and the poles are regular.
-  const double mu = std::sin(phic), s = std::cos(phic);
+Legendre legendre(int N, double mu, double s) {
   const std::size_t count = WmmModel::index(N, N) + 1;
-  std::vector<double> P(count, 0.0), dP(count, 0.0), Q(count, 0.0);
+  Legendre L{std::vector<double>(count, 0.0), std::vector<double>(count, 0.0), std::vector<double>(count, 0.0)};
+  std::vector<double> &P = L.P, &dP = L.dP, &Q = L.Q;
   P[0] = 1.0;
   for (int n = 1; n <= N; ++n) {
     const std::size_t nn = WmmModel::index(n, n), pn = WmmModel::index(n - 1, n - 1);
@@ -220,47 +237,55 @@ GeomagneticField wmm_field(const WmmModel &model, const GeodeticPoint &p, double
       Q[i] = a1 * mu * Q[i1] - a2 * q2;
     }
   }
+  return L;
+}
 
-  // Step 3 (sums):  X' = -sum (a/r)^(n+2) sum (g cos m lambda + h sin m lambda) dP_n^m/dphi'
-  //                 Y' =  sum (a/r)^(n+2) sum m (g sin m lambda - h cos m lambda) P_n^m / cos phi'
-  //                 Z' = -sum (n+1) (a/r)^(n+2) sum (g cos m lambda + h sin m lambda) P_n^m
-  // and step 4, the same with gdot, hdot.
-  double X = 0, Y = 0, Z = 0, Xd = 0, Yd = 0, Zd = 0;
+// Step 3 (sums):  X' = -sum (a/r)^(n+2) sum (g cos m lambda + h sin m lambda) dP_n^m/dphi'
+//                 Y' =  sum (a/r)^(n+2) sum m (g sin m lambda - h cos m lambda) P_n^m / cos phi'
+//                 Z' = -sum (n+1) (a/r)^(n+2) sum (g cos m lambda + h sin m lambda) P_n^m
+// and step 4, the same with gdot, hdot; the Gauss coefficients (step 2) at dt years after the epoch.
+struct Spherical {
+  double X = 0, Y = 0, Z = 0, Xd = 0, Yd = 0, Zd = 0;  // nT and nT/yr, geocentric
+};
+
+Spherical spherical_field(const WmmModel &model, const Legendre &L, double r, double lambda, double dt) {
+  Spherical f;
   const double ar = kReferenceRadiusKm / r;
   double arn = ar * ar;  // (a/r)^(n+2), n = 0
-  for (int n = 1; n <= N; ++n) {
+  for (int n = 1; n <= model.max_degree; ++n) {
     arn *= ar;
     for (int m = 0; m <= n; ++m) {
       const std::size_t i = WmmModel::index(n, m);
       const double g = model.g[i] + dt * model.gdot[i], h = model.h[i] + dt * model.hdot[i];
       const double gd = model.gdot[i], hd = model.hdot[i];
       const double cm = std::cos(m * lambda), sm = std::sin(m * lambda);
-      const double dPdphi = -dP[i];
-      X += -arn * (g * cm + h * sm) * dPdphi;
-      Xd += -arn * (gd * cm + hd * sm) * dPdphi;
+      const double dPdphi = -L.dP[i];
+      f.X += -arn * (g * cm + h * sm) * dPdphi;
+      f.Xd += -arn * (gd * cm + hd * sm) * dPdphi;
       if (m > 0) {
-        Y += arn * m * (g * sm - h * cm) * Q[i];
-        Yd += arn * m * (gd * sm - hd * cm) * Q[i];
+        f.Y += arn * m * (g * sm - h * cm) * L.Q[i];
+        f.Yd += arn * m * (gd * sm - hd * cm) * L.Q[i];
       }
-      Z += -(n + 1) * arn * (g * cm + h * sm) * P[i];
-      Zd += -(n + 1) * arn * (gd * cm + hd * sm) * P[i];
+      f.Z += -(n + 1) * arn * (g * cm + h * sm) * L.P[i];
+      f.Zd += -(n + 1) * arn * (gd * cm + hd * sm) * L.P[i];
     }
   }
+  return f;
+}
 
-  // Step 5: rotate by psi = phi' - phi into the geodetic frame: X = X' cos psi - Z' sin psi, Y = Y',
-  // Z = X' sin psi + Z' cos psi (the same for the rates).
-  const double psi = phic - phi, cps = std::cos(psi), sps = std::sin(psi);
+// Step 5: rotate by psi = phi' - phi into the geodetic frame: X = X' cos psi - Z' sin psi, Y = Y',
+// Z = X' sin psi + Z' cos psi (the same for the rates). Step 6: H = sqrt(X^2 + Y^2), F = sqrt(H^2 + Z^2),
+// I = atan2(Z, H), D = atan2(Y, X); Hdot = (X Xdot + Y Ydot) / H, Fdot = (X Xdot + Y Ydot + Z Zdot) / F,
+// Idot = (H Zdot - Z Hdot) / F^2, Ddot = (X Ydot - Y Xdot) / H^2 (rad/yr, converted to deg/yr).
+GeomagneticField geodetic_field(const Spherical &f, double psi) {
+  const double cps = std::cos(psi), sps = std::sin(psi);
   GeomagneticField out;
-  out.x = X * cps - Z * sps;
-  out.y = Y;
-  out.z = X * sps + Z * cps;
-  out.xdot = Xd * cps - Zd * sps;
-  out.ydot = Yd;
-  out.zdot = Xd * sps + Zd * cps;
-
-  // Step 6: H = sqrt(X^2 + Y^2), F = sqrt(H^2 + Z^2), I = atan2(Z, H), D = atan2(Y, X);
-  // Hdot = (X Xdot + Y Ydot) / H, Fdot = (X Xdot + Y Ydot + Z Zdot) / F, Idot = (H Zdot - Z Hdot) / F^2,
-  // Ddot = (X Ydot - Y Xdot) / H^2 (rad/yr, converted to deg/yr).
+  out.x = f.X * cps - f.Z * sps;
+  out.y = f.Y;
+  out.z = f.X * sps + f.Z * cps;
+  out.xdot = f.Xd * cps - f.Zd * sps;
+  out.ydot = f.Yd;
+  out.zdot = f.Xd * sps + f.Zd * cps;
   out.h = std::hypot(out.x, out.y);
   out.f = std::hypot(out.h, out.z);
   out.inclination_deg = std::atan2(out.z, out.h) / kDeg;
@@ -270,6 +295,16 @@ GeomagneticField wmm_field(const WmmModel &model, const GeodeticPoint &p, double
   out.inclination_dot_deg = out.f > 0 ? (out.h * out.zdot - out.z * out.hdot) / (out.f * out.f) / kDeg : 0.0;
   out.declination_dot_deg = out.h > 0 ? (out.x * out.ydot - out.y * out.xdot) / (out.h * out.h) / kDeg : 0.0;
   return out;
+}
+
+}  // namespace
+
+GeomagneticField wmm_field(const WmmModel &model, const GeodeticPoint &p, double t) {
+  check_field_inputs(model, p, t);
+  const Geocentric g = geocentric(p);
+  const Legendre L = legendre(model.max_degree, std::sin(g.phic), std::cos(g.phic));
+  const Spherical f = spherical_field(model, L, g.r, g.lambda, t - model.epoch);
+  return geodetic_field(f, g.phic - g.phi);
 }
 
 double decimal_year(int year, int month, int day, double hours) {
