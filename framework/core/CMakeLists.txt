@@ -9,6 +9,7 @@ add_library(attitude_core STATIC
   src/path_nocase.cpp
   src/recording.cpp
   src/rotation.cpp
+  src/sha256.cpp
   src/stream.cpp
   src/synthetic.cpp
 )

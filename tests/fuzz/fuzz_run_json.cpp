@@ -25,8 +25,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, std::size_t size) {
     const attitude::RunSummary t = attitude::read_run_json(again);  // an Error here escapes: a finding
     if (t.recordings.size() != s.recordings.size() || t.jobs.size() != s.jobs.size() ||
         t.problems.size() != s.problems.size() || t.experiment != s.experiment || t.graph_hash != s.graph_hash ||
-        t.jobs_total != s.jobs_total || t.shard != s.shard || t.shards != s.shards)
+        t.jobs_total != s.jobs_total || t.shard != s.shard || t.shards != s.shards ||
+        t.attitude_revision != s.attitude_revision || t.filters.size() != s.filters.size())
       std::abort();
+    for (std::size_t i = 0; i < s.recordings.size(); ++i)
+      if (!(t.recordings[i].files == s.recordings[i].files)) std::abort();
+    for (std::size_t i = 0; i < s.filters.size(); ++i)
+      if (t.filters[i].sha256 != s.filters[i].sha256) std::abort();
   }
   try {
     std::vector<std::string> files;

@@ -3,17 +3,21 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <attitude/core/sha256.hpp>
 #include <attitude/experiment/builtin_kinds.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/provenance.hpp>
 #include <attitude/experiment/results.hpp>
+#include <attitude/io/output_files.hpp>
 #include <attitude/io/text_reader.hpp>
+#include <attitude/report/report.hpp>
 #include <attitude/runner/output_dir.hpp>
 #include <attitude/runner/runner.hpp>
 #include <catch2/catch.hpp>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 #include "support.hpp"
 
@@ -111,6 +115,78 @@ TEST_CASE("run.json records every parameter as applied, the plugin and the versi
   CHECK(back.filters[0].param_sets == mw.param_sets);
   CHECK(back.filters[1].plugin == "gyro");
   CHECK(run_to_json(back) == run_to_json(s));
+}
+
+TEST_CASE("run.json records SHA-256 of the graph and the plugin files, the git revision and the input files",
+          "[provenance]") {
+  const RunSummary s = test::run_graph_text(
+      "prov-sha", "experiment: prov-sha\ninputs: [{type: broad, paths: [\"" + kTrial +
+                      "\"]}]\nfilters: [madgwick]\nsinks: [{type: metrics, metrics: [total_rmse], print: false}]\n");
+  REQUIRE(s.ok());
+  // The graph's hash is SHA-256 of its text (64 hex digits), no longer FNV-1a.
+  CHECK(s.graph_hash == sha256_hex(s.graph_text));
+  CHECK(s.graph_hash.size() == 64);
+  CHECK_FALSE(is_legacy_graph_hash(s.graph_hash));
+  CHECK(is_legacy_graph_hash("15891a1156cc4ca1"));
+  // The plugin file's SHA-256, as its bytes on disk.
+  REQUIRE(s.filters.size() == 1);
+  CHECK(s.filters[0].sha256 == sha256_file(test::filter("madgwick").library->path));
+  // The revision as built (`git describe`; "" outside a git checkout, and then not written).
+  CHECK(s.attitude_revision == std::string(attitude_revision()));
+  const std::string dir =
+      fs::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-prov-sha") / "out";
+  const std::string text = read_file(dir + "/run.json");
+  CHECK((text.find("\"attitude_revision\"") != std::string::npos) == !s.attitude_revision.empty());
+  // The recording's file, absolute, with its size.
+  REQUIRE(s.recordings.size() == 1);
+  REQUIRE(s.recordings[0].files.size() == 1);
+  CHECK(s.recordings[0].files[0].path == absolute_path(kTrial));
+  CHECK(s.recordings[0].files[0].bytes == fs::file_size(kTrial));
+  const RunSummary back = read_run_json(dir + "/run.json");
+  CHECK(back.recordings[0].files == s.recordings[0].files);
+  CHECK(back.filters[0].sha256 == s.filters[0].sha256);
+  CHECK(back.attitude_revision == s.attitude_revision);
+  // The report shows them.
+  const std::string html = report_html(dir);
+  CHECK(html.find("sha256 " + s.filters[0].sha256) != std::string::npos);
+  CHECK(html.find(s.recordings[0].files[0].path + "</td><td class=\"num\">" +
+                  std::to_string(s.recordings[0].files[0].bytes)) != std::string::npos);
+  CHECK(html.find("SHA-256 " + s.graph_hash) != std::string::npos);
+  if (!s.attitude_revision.empty()) CHECK(html.find("(" + s.attitude_revision + ")") != std::string::npos);
+}
+
+TEST_CASE("a run.json with an FNV-1a graph hash: resume, merge and report say it is from an older attitude",
+          "[provenance][cli]") {
+  const std::string dir = test::temp_dir("prov-legacy");
+  std::ofstream(dir + "/g.yaml") << "experiment: legacy\ninputs: [{type: broad, paths: [\"" << kTrial
+                                 << "\"]}]\nfilters: [gyro]\nsinks: [{type: metrics, metrics: [total_rmse]}]\n";
+  REQUIRE(run_cli("run -q " + dir + "/g.yaml -o " + dir + "/out") == 0);
+  const std::string current = read_file(dir + "/out/run.json");
+  const std::string legacy = std::regex_replace(current, std::regex("\"graph_hash\": \"[0-9a-f]{64}\""),
+                                                "\"graph_hash\": \"15891a1156cc4ca1\"");
+  REQUIRE(legacy != current);
+  write_file_atomic(dir + "/out/run.json", legacy);
+  // The report names the hash as FNV-1a.
+  CHECK(report_html(dir + "/out").find("FNV-1a (an older run file) 15891a1156cc4ca1") != std::string::npos);
+  // Merge: a shard with the old hash beside one with the new is refused with the reason.
+  RunSummary a = read_run_json(dir + "/out/run.json"), b = a;
+  a.graph_hash = sha256_hex("x");
+  a.shards = b.shards = 2;
+  b.shard = 1;
+  try {
+    merge_runs({a, b}, {"new", "old"});
+    FAIL("merge accepted shards with an FNV-1a and a SHA-256 graph hash");
+  } catch (const Error &e) {
+    CHECK(std::string(e.what()) ==
+          "merge: old was written by an older attitude (its graph hash is FNV-1a, the other "
+          "shards' SHA-256): run its shard again with this attitude");
+  }
+  // Resume: every job runs again, and the note says why.
+  std::string out;
+  CHECK(run_cli("run --resume " + dir + "/g.yaml -o " + dir + "/out", &out) == 0);
+  CHECK(out.find(dir + "/out/run.json was written by an older attitude (its graph hash is FNV-1a, not SHA-256): every "
+                       "job runs again") != std::string::npos);
+  CHECK_FALSE(is_legacy_graph_hash(read_run_json(dir + "/out/run.json").graph_hash));
 }
 
 TEST_CASE("an unwritable output folder or a sink writing outside it fails before any job", "[provenance]") {

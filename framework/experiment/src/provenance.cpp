@@ -1,6 +1,8 @@
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <attitude/core/error.hpp>
+#include <attitude/core/sha256.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/provenance.hpp>
 #include <cmath>
@@ -8,6 +10,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+
+// ATTITUDE_GIT_REVISION, written at build time (cmake/git_revision.cmake).
+#include "attitude_git_revision.h"
 
 #ifndef ATTITUDE_VERSION_STRING
 #define ATTITUDE_VERSION_STRING "0.0.0"
@@ -68,6 +73,35 @@ const char *attitude_version() {
   return ATTITUDE_VERSION_STRING;
 }
 
+const char *attitude_revision() {
+  return ATTITUDE_GIT_REVISION;
+}
+
+std::vector<InputFile> input_files(const std::vector<std::string> &paths) {
+  std::vector<InputFile> out;
+  auto add = [&](const fs::path &p) {
+    std::error_code ec;
+    const uintmax_t bytes = fs::file_size(p, ec);
+    if (ec) return;
+    const std::string a = absolute_path(p.string());
+    if (std::none_of(out.begin(), out.end(), [&](const InputFile &f) { return f.path == a; }))
+      out.push_back({a, static_cast<uint64_t>(bytes)});
+  };
+  for (const std::string &path : paths) {
+    std::error_code ec;
+    if (fs::is_regular_file(path, ec)) {
+      add(path);
+    } else if (fs::is_directory(path, ec)) {
+      std::vector<fs::path> files;
+      for (fs::directory_iterator it(path, ec), end; !ec && it != end; it.increment(ec))
+        if (it->is_regular_file(ec)) files.push_back(it->path());
+      std::sort(files.begin(), files.end());
+      for (const fs::path &f : files) add(f);
+    }
+  }
+  return out;
+}
+
 std::string param_value_text(const att_param_desc &d, const std::vector<double> &v) {
   std::string o = v.size() == 1 ? "" : "[";
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -96,6 +130,13 @@ std::vector<FilterProvenance> filter_provenance(const Graph &g) {
     p.plugin = f.entry.desc ? f.entry.desc->id : f.plugin;
     p.version = f.entry.desc && f.entry.desc->version ? f.entry.desc->version : "";
     p.file = f.entry.library ? absolute_path(f.entry.library->path) : "";
+    if (!p.file.empty()) {
+      try {
+        p.sha256 = sha256_file(p.file);
+      } catch (const std::exception &) {
+        // unreadable now (it was loaded): recorded as ""
+      }
+    }
     p.frame = f.frame == ATT_FRAME_NED ? "ned" : "enu";
     p.gated = f.gated;
     if (f.entry.desc) {
@@ -122,8 +163,9 @@ std::string filters_json(const std::vector<FilterProvenance> &filters) {
   for (std::size_t i = 0; i < filters.size(); ++i) {
     const FilterProvenance &f = filters[i];
     o += std::string(i ? "," : "") + "\n    {\"name\": " + quote(f.name) + ", \"plugin\": " + quote(f.plugin) +
-         ", \"version\": " + quote(f.version) + ", \"file\": " + quote(f.file) + ", \"frame\": " + quote(f.frame) +
-         ", \"gated\": " + (f.gated ? "true" : "false") + ",\n     \"param_sets\": [";
+         ", \"version\": " + quote(f.version) + ", \"file\": " + quote(f.file) + ", \"sha256\": " + quote(f.sha256) +
+         ", \"frame\": " + quote(f.frame) + ", \"gated\": " + (f.gated ? "true" : "false") +
+         ",\n     \"param_sets\": [";
     for (std::size_t s = 0; s < f.param_sets.size(); ++s) {
       o += std::string(s ? ", " : "") + "{";
       for (std::size_t k = 0; k < f.param_sets[s].size(); ++k)
@@ -145,6 +187,7 @@ std::vector<FilterProvenance> filters_from(const YAML::Node &n, const std::strin
     p.plugin = f["plugin"].as<std::string>();
     p.version = f["version"].as<std::string>();
     p.file = f["file"].as<std::string>();
+    if (f["sha256"]) p.sha256 = f["sha256"].as<std::string>();
     p.frame = f["frame"].as<std::string>();
     p.gated = f["gated"].as<bool>();
     for (const auto &set : f["param_sets"]) {

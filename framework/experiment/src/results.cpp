@@ -1,13 +1,13 @@
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/number_text.hpp>
+#include <attitude/core/sha256.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/provenance.hpp>
 #include <attitude/experiment/results.hpp>
 #include <attitude/io/table_writer.hpp>
-
-#include <yaml-cpp/yaml.h>
-
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -125,25 +125,30 @@ std::string json_quote(const std::string &in) {
 std::string graph_hash(const Graph &g) { return text_hash(g.text); }
 
 std::string text_hash(const std::string &text) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return sha256_hex(text);
+}
+
+bool is_legacy_graph_hash(const std::string &hash) {
+  return hash.size() == 16 && hash.find_first_not_of("0123456789abcdef") == std::string::npos;
 }
 
 std::string run_to_json(const RunSummary &s) {
   std::ostringstream o;
   o << "{\n  \"format\": \"attitude-run/1\",\n  \"experiment\": " << json_quote(s.experiment)
-    << ",\n  \"attitude_version\": " << json_quote(s.attitude_version) << ",\n  \"graph\": " << json_quote(s.graph_path)
-    << ",\n  \"graph_hash\": " << json_quote(s.graph_hash) << ",\n  \"graph_text\": " << json_quote(s.graph_text)
-    << ",\n  \"filters\": " << filters_json(s.filters)
+    << ",\n  \"attitude_version\": " << json_quote(s.attitude_version);
+  if (!s.attitude_revision.empty()) o << ",\n  \"attitude_revision\": " << json_quote(s.attitude_revision);
+  o << ",\n  \"graph\": " << json_quote(s.graph_path) << ",\n  \"graph_hash\": " << json_quote(s.graph_hash)
+    << ",\n  \"graph_text\": " << json_quote(s.graph_text) << ",\n  \"filters\": " << filters_json(s.filters)
     << ",\n  \"shard\": " << s.shard << ",\n  \"shards\": " << s.shards << ",\n  \"jobs_total\": " << s.jobs_total
     << ",\n  \"recordings\": [";
   for (std::size_t i = 0; i < s.recordings.size(); ++i) {
     const RecordingSummary &r = s.recordings[i];
     o << (i ? "," : "") << "\n    {\"name\": " << json_quote(r.name) << ", \"input\": " << json_quote(r.input)
-      << ", \"ok\": " << (r.ok ? "true" : "false") << ", \"error\": " << json_quote(r.error) << ", \"info\": {";
+      << ", \"ok\": " << (r.ok ? "true" : "false") << ", \"error\": " << json_quote(r.error) << ", \"files\": [";
+    for (std::size_t k = 0; k < r.files.size(); ++k)
+      o << (k ? ", " : "") << "{\"path\": " << json_quote(r.files[k].path) << ", \"bytes\": " << r.files[k].bytes
+        << "}";
+    o << "], \"info\": {";
     std::size_t k = 0;
     for (const auto &[key, v] : r.info) o << (k++ ? ", " : "") << json_quote(key) << ": " << json_quote(v);
     o << "}, \"stats\": {\"n\": " << r.stats.n;
@@ -193,6 +198,7 @@ RunSummary read_run_json(const std::string &path) {
     s.graph_hash = n["graph_hash"].as<std::string>();
     // Provenance (absent from run files written before it was recorded).
     if (n["attitude_version"]) s.attitude_version = n["attitude_version"].as<std::string>();
+    if (n["attitude_revision"]) s.attitude_revision = n["attitude_revision"].as<std::string>();
     if (n["graph_text"]) s.graph_text = n["graph_text"].as<std::string>();
     s.filters = filters_from(n["filters"], path);
     s.shard = n["shard"].as<std::size_t>();
@@ -204,6 +210,7 @@ RunSummary read_run_json(const std::string &path) {
       x.input = r["input"].as<std::string>();
       x.ok = r["ok"].as<bool>();
       x.error = r["error"].as<std::string>();
+      for (const auto &f : r["files"]) x.files.push_back({f["path"].as<std::string>(), f["bytes"].as<uint64_t>()});
       for (const auto &kv : r["info"])
         x.info[map_key(kv.first, path + ": recording '" + x.name + "': info")] = kv.second.as<std::string>();
       x.stats.n = r["stats"]["n"].as<std::size_t>();
@@ -255,6 +262,7 @@ RunSummary merge_runs(const std::vector<RunSummary> &shards, const std::vector<s
   m.graph_hash = a.graph_hash;
   m.graph_text = a.graph_text;
   m.attitude_version = a.attitude_version;
+  m.attitude_revision = a.attitude_revision;
   m.filters = a.filters;
   m.shards = 1;
   m.jobs_total = a.jobs_total;
@@ -262,6 +270,12 @@ RunSummary merge_runs(const std::vector<RunSummary> &shards, const std::vector<s
   std::map<std::size_t, JobResult> jobs;
   for (std::size_t i = 0; i < shards.size(); ++i) {
     const RunSummary &s = shards[i];
+    if (is_legacy_graph_hash(s.graph_hash) != is_legacy_graph_hash(a.graph_hash)) {
+      const std::string &old_one = is_legacy_graph_hash(s.graph_hash) ? names[i] : names[0];
+      throw Error("merge: " + old_one +
+                  " was written by an older attitude (its graph hash is FNV-1a, the other shards' SHA-256): run its "
+                  "shard again with this attitude");
+    }
     if (s.experiment != a.experiment || s.graph_hash != a.graph_hash)
       throw Error("merge: " + names[i] + " is from another run (experiment '" + s.experiment + "', graph " + s.graph_path +
                   ") than " + names[0]);

@@ -173,6 +173,7 @@ Recording read_broad_csv(const std::string &path) {
   Recording r;
   r.name = fs::path(path).stem().string();
   r.source = path;
+  r.inputs = {path, meta.string()};
   r.rate_hz = rate;
   set_info(r);
   r.score_mask.assign(n, 0);

@@ -139,9 +139,13 @@ void header(std::string &o, const ReportData &d, const ReportOptions &opt) {
   o += "<div class=\"meta\">";
   if (!d.run_date.empty()) o += "<span><b>run</b> " + esc(d.run_date) + "</span>";
   o += "<span><b>report</b> " + esc(opt.date.empty() ? now_utc() : opt.date) + "</span>";
-  if (!r.attitude_version.empty()) o += "<span><b>attitude</b> " + esc(r.attitude_version) + "</span>";
-  o += "<span><b>graph</b> " + esc(r.graph_path) + " <span style=\"opacity:.7\">#" + esc(r.graph_hash.substr(0, 8)) +
-       "</span></span>";
+  if (!r.attitude_version.empty())
+    o += "<span><b>attitude</b> " + esc(r.attitude_version) +
+         (r.attitude_revision.empty() ? "" : " <span style=\"opacity:.7\">(" + esc(r.attitude_revision) + ")</span>") +
+         "</span>";
+  o += "<span><b>graph</b> " + esc(r.graph_path) + " <span style=\"opacity:.7\" title=\"" +
+       (is_legacy_graph_hash(r.graph_hash) ? "FNV-1a (an older run file) " : "SHA-256 ") + esc(r.graph_hash) + "\">#" +
+       esc(r.graph_hash.substr(0, 8)) + "</span></span>";
   o += "<span><b>" + std::to_string(recs_ok) + "</b> recording(s) · <b>" + std::to_string(d.filter_labels.size()) +
        "</b> filter(s) · <b>" + std::to_string(r.jobs.size()) + "</b> job(s)" +
        (ok == r.jobs.size() ? "" : ", <b>" + std::to_string(r.jobs.size() - ok) + "</b> failed") + "</span>";
@@ -164,6 +168,7 @@ void toc(std::string &o, const ReportData &d) {
 
 // The data sets' licenses and citations, and the end of the "what was run" section.
 void data_sets(std::string &o, const RunSummary &r) {
+  input_files_list(o, r);
   // Data sets: licenses and citations.
   std::vector<std::array<std::string, 3>> sets;
   for (const auto &x : r.recordings) {

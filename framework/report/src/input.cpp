@@ -223,6 +223,10 @@ ReportData load_report_data(const std::string &dir, const ReportOptions &opt) {
   // The graph: the caller's, else the file run.json names if it has not changed since.
   if (opt.graph) {
     d.graph = opt.graph;
+  } else if (is_legacy_graph_hash(d.run.graph_hash)) {
+    d.graph_note = d.run_file +
+                   " was written by an older attitude (its graph hash is FNV-1a, not SHA-256): its graph "
+                   "cannot be checked";
   } else {
     try {
       auto g = std::make_shared<Graph>(parse_graph(d.run.graph_path));

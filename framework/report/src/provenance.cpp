@@ -1,6 +1,6 @@
-// The report's "Filters" table from run.json's provenance (FilterProvenance): plugin id, version and file,
-// and every parameter as applied (defaults included); with several parameter sets, the values they share
-// once and the swept ones per set.
+// The report's "Filters" table from run.json's provenance (FilterProvenance): plugin id, version, file and
+// its SHA-256, and every parameter as applied (defaults included); with several parameter sets, the values
+// they share once and the swept ones per set. And the "Input files" list: each recording's files and sizes.
 #include <algorithm>
 #include <cmath>
 
@@ -70,9 +70,14 @@ void filters_from_provenance(std::string &o, const ReportData &d, Palette &palet
         "<tr><td>" +
         (one_label ? "<span class=\"dot\" style=\"background:" + palette.color(f.name) + "\"></span>" : std::string()) +
         esc(f.name) + "</td><td title=\"" + esc(f.file) + "\">" + esc(f.plugin) +
-        "<div class=\"muted\" style=\"font-size:11px\">" + esc(f.file) + "</div></td><td>" + esc(f.version) +
-        "</td><td class=\"wrap\">" + (params.empty() ? "<span class=\"muted\">no parameters</span>" : esc(params)) +
-        "</td><td class=\"num\">" + std::to_string(ok) + "/" + std::to_string(n) + "</td><td class=\"num\">" +
+        "<div class=\"muted\" style=\"font-size:11px\">" + esc(f.file) + "</div>" +
+        (f.sha256.empty()
+             ? std::string()
+             : "<div class=\"muted\" style=\"font-size:11px\" title=\"SHA-256 of the plugin file\">sha256 " +
+                   esc(f.sha256) + "</div>") +
+        "</td><td>" + esc(f.version) + "</td><td class=\"wrap\">" +
+        (params.empty() ? "<span class=\"muted\">no parameters</span>" : esc(params)) + "</td><td class=\"num\">" +
+        std::to_string(ok) + "/" + std::to_string(n) + "</td><td class=\"num\">" +
         (timed ? fixed(sum / static_cast<double>(timed), 3) : "–") + "</td></tr>";
     // Each set in full when there are several (the table above names only what they share).
     if (f.param_sets.size() > 1)
@@ -80,6 +85,22 @@ void filters_from_provenance(std::string &o, const ReportData &d, Palette &palet
         o += "<tr class=\"sub\"><td></td><td colspan=\"3\" class=\"wrap muted\">set " + std::to_string(s) + ": " +
              esc(kv_text(f.param_sets[s])) + "</td><td></td><td></td></tr>";
   }
+  o += "</tbody></table></div></details>";
+}
+
+void input_files_list(std::string &o, const RunSummary &r) {
+  std::size_t count = 0;
+  uint64_t bytes = 0;
+  for (const auto &x : r.recordings)
+    for (const auto &f : x.files) ++count, bytes += f.bytes;
+  if (!count) return;
+  o += "<details><summary>Input files (" + std::to_string(count) + ", " + fixed(static_cast<double>(bytes) / 1e6, 1) +
+       " MB)</summary><div class=\"scroll\"><table class=\"compact\"><thead><tr><th>recording</th><th>file</th>"
+       "<th class=\"num\">bytes</th></tr></thead><tbody>";
+  for (const auto &x : r.recordings)
+    for (std::size_t k = 0; k < x.files.size(); ++k)
+      o += "<tr><td>" + (k ? std::string() : esc(x.name)) + "</td><td class=\"wrap\">" + esc(x.files[k].path) +
+           "</td><td class=\"num\">" + std::to_string(x.files[k].bytes) + "</td></tr>";
   o += "</tbody></table></div></details>";
 }
 

@@ -222,6 +222,8 @@ std::string page(const ReportData &d, const ReportOptions &options);
 
 // The "Filters" table from run.json's provenance (d.run.filters, which must not be empty).
 void filters_from_provenance(std::string &o, const ReportData &d, Palette &palette);
+// The files each recording was read from, with their sizes (collapsed; nothing when none are recorded).
+void input_files_list(std::string &o, const RunSummary &r);
 
 // ---------------------------------------------------------------- distributions (distributions.cpp)
 

@@ -1,5 +1,6 @@
 // Reading a run's recordings: which ones this shard reads, and reading one.
 #include <algorithm>
+#include <attitude/experiment/provenance.hpp>
 
 #include "run_state.hpp"
 
@@ -25,6 +26,7 @@ std::shared_ptr<const Recording> load_recording(Run &run, std::size_t i) {
     apply_detectors(*rec, it.spec->detectors);
     rs.name = rec->name;
     rs.info = rec->info;
+    rs.files = input_files(rec->inputs.empty() ? std::vector<std::string>{rec->source} : rec->inputs);
     for (const auto &w : rec->warnings) rs.info["warnings"] += (rs.info["warnings"].empty() ? "" : "; ") + w;
     rs.stats = recording_stats(*rec);
     rs.samples = rec->size();

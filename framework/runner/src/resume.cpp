@@ -16,7 +16,12 @@ std::vector<uint8_t> resume_jobs(Run &run) {
     if (fs::exists(prev_path, ec)) {
       try {
         const RunSummary prev = read_run_json(prev_path);
-        if (prev.graph_hash == run.sum.graph_hash && prev.shard == run.sum.shard && prev.shards == run.sum.shards) {
+        if (is_legacy_graph_hash(prev.graph_hash)) {
+          run.tell(RunMessage::note, prev_path +
+                                         " was written by an older attitude (its graph hash is FNV-1a, not SHA-256): "
+                                         "every job runs again");
+        } else if (prev.graph_hash == run.sum.graph_hash && prev.shard == run.sum.shard &&
+                   prev.shards == run.sum.shards) {
           std::map<std::size_t, const JobResult *> by_index;
           for (const auto &j : prev.jobs) by_index[j.index] = &j;
           for (std::size_t k = 0; k < jobs.size(); ++k)

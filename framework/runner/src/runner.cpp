@@ -52,6 +52,7 @@ Run::Run(const Graph &graph, const RunOptions &options)
   sum.graph_hash = graph_hash(g);
   sum.graph_text = g.text;
   sum.attitude_version = attitude_version();
+  sum.attitude_revision = attitude_revision();
   sum.filters = filter_provenance(g);
   sum.shard = opt.shard;
   sum.shards = std::max<std::size_t>(1, opt.shards);

@@ -11,6 +11,7 @@ EarthReference earth_reference(const WmmModel &model, const GeodeticPoint &point
   r.point = point;
   r.decimal_year = t;
   r.model = model.name;
+  r.model_file = model.source;
   r.field = wmm_field(model, point, t);
   r.gravity = normal_gravity(gravity, point.latitude_deg, point.height_m);
   r.declination_rad = std::atan2(r.field.y, r.field.x);

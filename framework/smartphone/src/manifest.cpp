@@ -119,7 +119,8 @@ TyrexTrial read_tyrex_trial(const std::string &root, const ManifestEntry &entry)
   TyrexTrial t;
   t.entry = entry;
   t.phone = read_phone_recording(resolve_path_nocase(root, entry.folder), entry.platform);
-  t.truth = read_qualisys(resolve_path_nocase(root, entry.gt_file));
+  t.truth_file = resolve_path_nocase(root, entry.gt_file);
+  t.truth = read_qualisys(t.truth_file);
   t.attitude_as_read = t.truth.attitude;
   t.listed_bad_frames = apply_bad_intervals(t.truth, entry.bad_intervals);
   if (!entry.calib_acc.empty()) t.calib_acc_folder = resolve_path_nocase(root, entry.calib_acc);

@@ -238,6 +238,10 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
   Recording r;
   r.name = entry.recording;
   r.source = p.folder;
+  r.inputs = {p.folder, trial.truth_file, ref.model_file};
+  if (own)
+    for (const std::string *f : {&trial.calib_acc_folder, &trial.calib_gyr_folder, &trial.calib_mag_folder})
+      if (!f->empty() && std::find(r.inputs.begin(), r.inputs.end(), *f) == r.inputs.end()) r.inputs.push_back(*f);
   r.rate_hz = o.rate_hz;
   r.has_reference = true;
   r.mag_ref = ref.mag_ref_uT;

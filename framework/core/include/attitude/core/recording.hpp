@@ -15,6 +15,9 @@ namespace attitude {
 struct Recording {
   std::string name;    // e.g. "01_undisturbed_slow_rotation_A"
   std::string source;  // the file it was read from
+  // Every file or folder read to make it (run.json records their files' absolute paths and sizes); empty =
+  // `source` alone.
+  std::vector<std::string> inputs;
   double rate_hz = 0;  // nominal sample rate (0 if irregular)
   std::vector<att_sample> samples;   // strictly increasing t_ns, ready for att_filter.update_batch
   std::vector<Quat> truth;           // q_world_from_body per sample; NaN components where unknown

@@ -19,6 +19,13 @@ struct Graph;
 
 // The project version this library was built as, e.g. "0.1.0".
 const char *attitude_version();
+// The git revision it was built from, as `git describe --always --dirty` said when it was built (e.g.
+// "ac98b35-dirty"); "" when it was not built from a git checkout.
+const char *attitude_revision();
+
+// The files that `paths` name, with their sizes: a file as itself, a folder as the regular files directly in
+// it (sorted by name); each path absolute, each file once. A path that is neither is left out.
+std::vector<InputFile> input_files(const std::vector<std::string> &paths);
 
 // The filters of a resolved graph (resolve_graph), with their parameter sets in the runner's order: the
 // cartesian product of the written parameters' alternatives, the first parameter varying slowest.

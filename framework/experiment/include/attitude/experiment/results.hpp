@@ -20,9 +20,17 @@ namespace attitude {
 
 struct Graph;
 
+// A file a recording was read from, as run.json records it.
+struct InputFile {
+  std::string path;  // absolute
+  uint64_t bytes = 0;
+  bool operator==(const InputFile &o) const { return path == o.path && bytes == o.bytes; }
+};
+
 struct RecordingSummary {
   std::string name;
   std::string input;  // the graph input it came from
+  std::vector<InputFile> files;  // what it was read from (empty when it was not read, or in older run files)
   std::map<std::string, std::string> info;
   RecordingStats stats;
   bool ok = true;
@@ -63,6 +71,7 @@ struct FilterProvenance {
   std::string plugin;   // the filter id
   std::string version;  // the filter's descriptor version
   std::string file;     // the plugin file, absolute
+  std::string sha256;   // of the plugin file ("" when it could not be read, or in older run files)
   std::string frame;    // "enu" or "ned"
   bool gated = false;
   std::vector<std::vector<std::pair<std::string, std::string>>> param_sets;  // by JobResult::param_set
@@ -71,9 +80,10 @@ struct FilterProvenance {
 struct RunSummary {
   std::string experiment;
   std::string graph_path;     // absolute
-  std::string graph_hash;     // FNV-1a of the graph file's text (with its bases)
+  std::string graph_hash;     // SHA-256 of the graph file's text (with its bases); FNV-1a in older run files
   std::string graph_text;     // the graph's text (with its bases)
   std::string attitude_version;  // of the program that ran it ("" in a run file written before it was recorded)
+  std::string attitude_revision;  // its git revision (`git describe --always --dirty`; "" when not built from git)
   std::vector<FilterProvenance> filters;  // by JobResult::filter_index (empty in older run files)
   std::size_t shard = 0, shards = 1;
   std::size_t jobs_total = 0; // jobs of the whole run, all shards together
@@ -86,11 +96,14 @@ struct RunSummary {
   bool ok() const { return problems.empty(); }
 };
 
-// The hash a run records of its graph (RunSummary::graph_hash): FNV-1a of the graph's text (bases merged),
-// 16 hex digits.
+// The hash a run records of its graph (RunSummary::graph_hash): SHA-256 of the graph's text (bases merged),
+// 64 lowercase hex digits.
 std::string graph_hash(const Graph &g);
-// FNV-1a of a text, as graph_hash (16 hex digits).
+// SHA-256 of a text, as graph_hash (64 hex digits).
 std::string text_hash(const std::string &text);
+// The graph hash of a run file written before run.json recorded SHA-256: FNV-1a, 16 hex digits. Such a file's
+// graph cannot be checked against a graph of today (resume, merge and report say so).
+bool is_legacy_graph_hash(const std::string &hash);
 
 std::string run_to_json(const RunSummary &s);
 // Reads a run.json; throws Error naming the file and what is wrong.

@@ -28,6 +28,7 @@ struct EarthReference {
   GeodeticPoint point;
   double decimal_year = 0;
   std::string model;                  // WMM model name, e.g. "WMM-2015"
+  std::string model_file;             // the coefficient file it was read from (WmmModel::source)
   GeomagneticField field;             // nT (X north, Y east, Z down)
   double gravity = 0;                 // m/s^2
   double declination_rad = 0;         // D, east positive

@@ -155,6 +155,7 @@ struct TyrexTrial {
   // lets a sample through (see build_tyrex_recording).
   QuatStream attitude_as_read;
   std::string calib_acc_folder, calib_gyr_folder, calib_mag_folder;  // resolved paths
+  std::string truth_file;                                            // the mocap file, resolved
 };
 TyrexTrial read_tyrex_trial(const std::string &root, const ManifestEntry &entry);
 
