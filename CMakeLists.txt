@@ -81,6 +81,7 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # zlib: the MAT-file structure check inflates compressed variables (framework/io/src/mat5_check.cpp).
 find_package(ZLIB REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(abi)

@@ -32,7 +32,7 @@ file(GLOB _unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp
 # The unit tests run the plugin checker in process, with its allocation counter.
 add_executable(attitude_unit_tests support/main_unit.cpp ${_unit_sources} $<TARGET_OBJECTS:attitude_alloc_counter>)
 target_link_libraries(attitude_unit_tests PRIVATE attitude_test_support attitude_checker attitude_warnings yaml-cpp
-  PkgConfig::MATIO ZLIB::ZLIB)
+  PkgConfig::MATIO ZLIB::ZLIB nlohmann_json::nlohmann_json)
 # test_sdk_helpers.cpp includes the plugin SDK headers.
 target_link_libraries(attitude_unit_tests PRIVATE attitude_plugin_sdk)
 if(ATTITUDE_SANITIZE)

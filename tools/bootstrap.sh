@@ -27,7 +27,7 @@ jobs=${JOBS:-$(nproc)}
 
 # To build and run.
 packages=(g++ cmake ninja-build pkg-config ccache libeigen3-dev libyaml-cpp-dev catch2 libmatio-dev zlib1g-dev
-          libbenchmark-dev libcli11-dev xz-utils)
+          libbenchmark-dev libcli11-dev nlohmann-json3-dev xz-utils)
 if [ "$mode" != run ]; then
   # clang: the sanitizer test build, the ABI header's strictest compile test and the fuzz targets
   # (libclang-rt-14-dev: the sanitizer runtimes and libFuzzer).

@@ -1,7 +1,7 @@
 # The `attitude` command-line program. `attitude check-plugin` runs the checker's own program, installed beside
 # it, so that this program links no allocation counter.
-add_executable(attitude main.cpp)
-target_link_libraries(attitude PRIVATE attitude_framework attitude_warnings CLI11::CLI11)
+add_executable(attitude main.cpp plugin_json.cpp text_layout.cpp)
+target_link_libraries(attitude PRIVATE attitude_framework attitude_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 add_dependencies(attitude attitude_check_plugin)
 # No RUNPATH in the build tree either (the installed program has none): CMake would otherwise give the build-tree
 # program the HDF5 folder of matio's link line plus an empty entry (the current folder) for its install-time

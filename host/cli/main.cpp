@@ -3,13 +3,17 @@
 //   attitude run GRAPH.yaml [--output-dir DIR] [--threads N] [--shard K/N] [--plugin-path DIR]... [--quiet]
 //   attitude merge DIR... [--output-dir DIR] [--graph GRAPH.yaml]
 //   attitude report RESULTS_DIR [-o FILE]                  (one self-contained HTML page of the results)
-//   attitude plugins [--plugin-path DIR]...
-//   attitude describe FILTER [--plugin-path DIR]...
+//   attitude plugins [--plugin-path DIR]... [--json]        (fitted to the terminal's width, or JSON)
+//   attitude describe FILTER [--plugin-path DIR]... [--json]
 //   attitude check-plugin FILE... [--timeout S] [--filter ID]... [--check NAME]...   (conformance checks)
 //
 // Exit status: 0 success; 1 the run had failures (a recording that could not be read, a filter that
 // failed); 2 bad usage or a bad graph (nothing was run); 130 interrupted (SIGINT/SIGTERM: the finished jobs
 // are in run.json, `--resume` finishes the run).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
 #include <attitude/core/error.hpp>
 #include <attitude/core/number_text.hpp>
 #include <attitude/experiment/graph.hpp>
@@ -20,17 +24,14 @@
 #include <attitude/report/report.hpp>
 #include <attitude/runner/output_dir.hpp>
 #include <attitude/runner/runner.hpp>
-
-#include <CLI/CLI.hpp>
-
-#include <atomic>
-#include <csignal>
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 
-#include <unistd.h>
+#include "plugin_json.hpp"
+#include "text_layout.hpp"
 
 namespace {
 
@@ -62,22 +63,27 @@ void print_problems(const PluginRegistry &reg) {
   for (const auto &p : reg.problems()) std::fprintf(stderr, "warning: plugin rejected: %s\n", p.message.c_str());
 }
 
-int cmd_plugins(const std::vector<std::string> &paths) {
+int cmd_plugins(const std::vector<std::string> &paths, bool json) {
   const PluginRegistry reg = scan(paths);
+  if (json) {
+    std::printf("%s", cli::plugins_json(reg).c_str());
+    return kOk;
+  }
+  const std::size_t width = cli::output_width();
   Table t;
   t.columns = {"id", "name", "version", "capabilities", "file"};
   for (const auto &f : reg.filters())
     t.rows.push_back({f.desc->id, f.desc->name, f.desc->version, capability_names(f.desc->capabilities), f.library->path});
-  std::printf("%s", t.to_text().c_str());
+  std::printf("%s", cli::table_text(t, width, {false, true, false, true, true}).c_str());
   std::printf("%zu filter(s) in %zu plugin file(s)\n", reg.filters().size(), reg.libraries().size());
   // The files that were rejected (broken ones included: scanned apart, they cost only their scan), each with
   // the reason: part of the listing.
   if (!reg.problems().empty()) std::printf("%zu plugin file problem(s):\n", reg.problems().size());
-  for (const auto &p : reg.problems()) std::printf("  %s\n", p.message.c_str());
+  for (const auto &p : reg.problems()) std::printf("  %s", cli::wrap_text(p.message, width - 2, "    ").c_str());
   return kOk;
 }
 
-int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
+int cmd_describe(const std::string &id, const std::vector<std::string> &paths, bool json) {
   const PluginRegistry reg = scan(paths);
   const FilterEntry *f = reg.find(id);
   if (!f) {
@@ -87,11 +93,21 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
     print_problems(reg);
     return kBadUsage;
   }
+  if (json) {
+    std::printf("%s", cli::filter_json(*f).c_str());
+    return kOk;
+  }
+  const std::size_t width = cli::output_width();
   const att_filter_desc &d = *f->desc;
-  std::printf("%s: %s %s (%s)\n", d.id, d.name, d.version, d.vendor);
-  std::printf("file: %s (interface version %u)\n", f->library->path.c_str(), f->library->version);
-  std::printf("capabilities: %s\n", capability_names(d.capabilities).c_str());
-  std::printf("%s\n\n", d.description);
+  std::printf(
+      "%s",
+      cli::wrap_text(std::string(d.id) + ": " + d.name + " " + d.version + " (" + d.vendor + ")", width, "  ").c_str());
+  std::printf("%s", cli::wrap_text("file: " + f->library->path + " (interface version " +
+                                       std::to_string(f->library->version) + ")",
+                                   width, "  ")
+                        .c_str());
+  std::printf("%s", cli::wrap_text("capabilities: " + capability_names(d.capabilities), width, "  ").c_str());
+  std::printf("%s\n", cli::wrap_text(d.description, width).c_str());
   if (d.param_count == 0) {
     std::printf("no parameters\n");
     return kOk;
@@ -115,7 +131,7 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
     if (p.flags & ATT_PF_READONLY) flags += flags.empty() ? "read-only" : ",read-only";
     t.rows.push_back({p.key, type, *p.unit ? p.unit : "-", range, def, flags, p.description});
   }
-  std::printf("%s", t.to_text().c_str());
+  std::printf("%s", cli::table_text(t, width, {false, false, false, false, true, false, true}).c_str());
   return kOk;
 }
 
@@ -297,10 +313,13 @@ int main(int argc, char **argv) {
 
   CLI::App *plugins = app.add_subcommand("plugins", "list the filters of every plugin found");
   plugins->add_option("-p,--plugin-path", plugin_paths, "extra folder to search for plugins (repeatable)");
+  bool json = false;
+  plugins->add_flag("--json", json, "print JSON (format attitude-plugins/1, docs/cli-json.md) instead of a table");
 
   CLI::App *describe = app.add_subcommand("describe", "show a filter's parameters (type, unit, range, default)");
   describe->add_option("filter", filter_id, "filter id, e.g. madgwick")->required();
   describe->add_option("-p,--plugin-path", plugin_paths, "extra folder to search for plugins (repeatable)");
+  describe->add_flag("--json", json, "print JSON (format attitude-filter/1, docs/cli-json.md) instead of a table");
 
   // Listed for --help; `attitude check-plugin ...` runs the checker's program (see run_checker).
   app.add_subcommand("check-plugin", "run the conformance checks on plugin files (exit 0: all pass; "
@@ -320,8 +339,8 @@ int main(int argc, char **argv) {
     if (*run) return cmd_run(graph, plugin_paths, opt, quiet);
     if (*merge) return cmd_merge(merge_dirs, merge_out, merge_graph);
     if (*report) return cmd_report(report_dir, report_out);
-    if (*plugins) return cmd_plugins(plugin_paths);
-    if (*describe) return cmd_describe(filter_id, plugin_paths);
+    if (*plugins) return cmd_plugins(plugin_paths, json);
+    if (*describe) return cmd_describe(filter_id, plugin_paths, json);
   } catch (const std::exception &e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return kRunFailed;
