@@ -26,8 +26,8 @@ std::string recording_identity_text(const Graph &g, const InputSpec &in, const R
   std::string t = "input " + in.name + " (" + in.type + ")\n" + in.text + "\nvars\n";
   for (const auto &[k, v] : g.vars) t += k + "=" + v + "\n";
   t += "recording " + r.name + "\n";
-  std::vector<std::string> files;
-  if (!r.source.empty()) files.push_back(r.source);
+  std::vector<std::string> files = r.inputs;
+  if (files.empty() && !r.source.empty()) files.push_back(r.source);
   for (const auto &f : files) {
     std::error_code ec;
     if (fs::is_directory(f, ec)) {

@@ -88,6 +88,7 @@ Run::Run(const Graph &graph, const RunOptions &options)
   sum.graph_hash = graph_hash(g);
   sum.graph_text = g.text;
   sum.attitude_version = attitude_version();
+  sum.attitude_revision = attitude_revision();
   sum.shard = opt.shard;
   sum.shards = std::max<std::size_t>(1, opt.shards);
   sink_run = {out_dir, sum.shard, sum.shards};

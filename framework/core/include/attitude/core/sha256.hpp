@@ -22,8 +22,8 @@ class Sha256 {
   void block(const uint8_t *p);
   std::array<uint32_t, 8> h_;
   std::array<uint8_t, 64> buf_{};
-  std::size_t used_ = 0;   // bytes in buf_
-  uint64_t length_ = 0;    // message length in bytes
+  std::size_t used_ = 0;  // bytes in buf_
+  uint64_t length_ = 0;   // message length in bytes
 };
 
 // SHA-256 of a text, 64 lowercase hex digits.
