@@ -22,7 +22,17 @@ std::string file_line(const std::string &path) {
 
 }  // namespace
 
-std::string recording_identity_text(const Graph &g, const InputSpec &in, const Recording &r) {
+std::string FileDigests::line(const std::string &path) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = lines_.find(path); it != lines_.end()) return it->second;
+  }
+  std::string l = file_line(path);  // outside the lock: files are hashed in parallel
+  std::lock_guard<std::mutex> lock(mutex_);
+  return lines_.emplace(path, std::move(l)).first->second;
+}
+
+std::string recording_identity_text(const Graph &g, const InputSpec &in, const Recording &r, FileDigests &digests) {
   std::string t = "input " + in.name + " (" + in.type + ")\n" + in.text + "\nvars\n";
   for (const auto &[k, v] : g.vars) t += k + "=" + v + "\n";
   t += "recording " + r.name + "\n";
@@ -35,9 +45,9 @@ std::string recording_identity_text(const Graph &g, const InputSpec &in, const R
       for (const auto &e : fs::recursive_directory_iterator(f, ec))
         if (e.is_regular_file()) inside.push_back(e.path().string());
       std::sort(inside.begin(), inside.end());
-      for (const auto &x : inside) t += file_line(x);
+      for (const auto &x : inside) t += digests.line(x);
     } else {
-      t += file_line(f);
+      t += digests.line(f);
     }
   }
   return t;

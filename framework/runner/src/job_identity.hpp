@@ -12,14 +12,28 @@
 #include <attitude/core/recording.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/results.hpp>
+#include <map>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace attitude {
 
+// The files a run has hashed, so that one shared by several recordings (a calibration set, the WMM file) is
+// read once. Thread-safe.
+class FileDigests {
+ public:
+  // "<absolute path> <size> <sha256>\n"; throws Error naming the file when it cannot be read.
+  std::string line(const std::string &path);
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::string> lines_;
+};
+
 // The recording's part (hashes its files: throws Error naming a file it cannot read).
-std::string recording_identity_text(const Graph &g, const InputSpec &in, const Recording &r);
+std::string recording_identity_text(const Graph &g, const InputSpec &in, const Recording &r, FileDigests &digests);
 // The filter's part (hashes the plugin file: throws Error naming it when it cannot be read).
 std::string filter_identity_text(const FilterSpec &f, const FilterProvenance &p);
 // The whole identity's text, and its hash (64 hex digits).

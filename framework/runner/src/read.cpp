@@ -38,7 +38,7 @@ std::shared_ptr<const Recording> load_recording(Run &run, std::size_t i) {
   }
   if (run.journal) {
     try {
-      run.recording_ids[i] = recording_identity_text(run.g, *run.items[i].spec, *rec);
+      run.recording_ids[i] = recording_identity_text(run.g, *run.items[i].spec, *rec, run.digests);
     } catch (const std::exception &e) {  // its jobs run, but are not journalled (nor resumed)
       run.tell(RunMessage::warning, rec->name + ": no identity (" + e.what() + "): its jobs are not kept in " +
                                         kJournalFile);

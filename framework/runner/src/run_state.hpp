@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "job_identity.hpp"
 #include "workers.hpp"
 
 namespace attitude {
@@ -45,6 +46,7 @@ struct Run {
   std::vector<Job> jobs;                              // this shard's
   bool offset_removal = false;                        // a sink wants the scores without the mean error
   Journal *journal = nullptr;                         // where each finished job is committed
+  FileDigests digests;                                // the input files hashed so far (job identities)
   std::vector<std::string> recording_ids;             // per item: its identity's text once read ("" = not read)
   std::vector<std::string> filter_ids;                // per filter: its identity's text
   std::vector<std::string> identities;                // per job: its identity once its recording is read
