@@ -31,7 +31,8 @@ bool identify_job(Run &run, std::size_t k) {
   const auto &sets = run.sum.filters[job.filter_index].param_sets;
   static const std::vector<std::pair<std::string, std::string>> none;
   const auto &params = job.param_set < sets.size() ? sets[job.param_set] : none;
-  run.identity_texts[k] = job_identity_text(run.sum.attitude_version, rec, filter, params, run.offset_removal);
+  run.identity_texts[k] = job_identity_text(run.sum.attitude_version + " " + run.sum.attitude_revision, rec, filter,
+                                            params, run.offset_removal);
   run.identities[k] = identity_hash(run.identity_texts[k]);
   return true;
 }

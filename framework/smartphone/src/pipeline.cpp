@@ -198,91 +198,76 @@ std::shared_ptr<const CalibrationSet> TyrexCalibrationCache::get(const TyrexTria
   return it->second.set;
 }
 
-Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entry, TyrexCalibrationCache &cache) {
-  if (!(o.rate_hz > 0) || !std::isfinite(o.rate_hz)) throw Error(entry.recording + ": rate must be positive");
-  const TyrexTrial trial = read_tyrex_trial(o.root, entry);
-  const PhoneRecording &p = trial.phone;
-  if (!p.has_time_alignment) throw Error(p.folder + ": timeAlignment.txt is missing (the phone -> mocap offset)");
-  const EarthReference ref = tyrex_reference(o.wmm_folder);
+namespace {
 
-  std::shared_ptr<const CalibrationSet> own;
-  std::vector<std::string> calibration_warnings;
-  if (needs_own(o.acc) || needs_own(o.gyr) || needs_own(o.mag))
-    own = cache.get(trial, ref.mag_ref_uT.norm(), ref.gravity, &calibration_warnings);
-  // The OS gyro exists on Android only (on iOS "os" is the raw stream); the OS never calibrates the
-  // accelerometer for the benchmark ("os" accelerometer = raw).
-  const Vec3Stream none;
-  const Vec3Stream acc = choose(o.acc, p.accelerometer, none, own ? &own->accelerometer : nullptr);
-  const Vec3Stream gyr = choose(o.gyr, p.gyroscope, p.gyroscope_calibrated, own ? &own->gyroscope : nullptr);
-  const Vec3Stream mag = choose(o.mag, p.magnetometer, p.magnetometer_calibrated, own ? &own->magnetometer : nullptr);
+// The phone's three streams on the grid (phone clock), the estimate times on the mocap clock.
+struct OnGrid {
+  std::vector<double> grid, t;  // s: phone clock, mocap clock (grid + the time alignment)
+  std::vector<Vec3> a, w, m;    // held (the magnetometer maybe extrapolated); NaN where stale and dropped
+  std::vector<Quat> os;         // the OS attitude slerped, NaN where none
+  std::size_t stale_a = 0, stale_w = 0, stale_m = 0;
+  Span span;
+};
 
-  // Grid on the phone clock, every sensor held (or the magnetometer extrapolated).
-  const Span span = common_span({&acc, &gyr, &mag});
-  const std::vector<double> grid = uniform_grid(span.first, span.last, o.rate_hz);
-  const bool drop = o.gaps == TyrexOptions::Gaps::drop;
-  const double max_age = drop ? o.max_hold_s : 0.0;
-  const std::vector<Vec3> a = hold(acc, grid, max_age), w = hold(gyr, grid, max_age);
-  const std::vector<Vec3> m = o.extrapolate_mag ? extrapolate_linear(mag, grid, max_age) : hold(mag, grid, max_age);
-  const std::size_t stale_a = count_stale(acc, grid, o.max_hold_s), stale_w = count_stale(gyr, grid, o.max_hold_s),
-                    stale_m = count_stale(mag, grid, o.max_hold_s);
-  const std::vector<Quat> os = p.os_attitude.empty() ? std::vector<Quat>(grid.size(), nan_quat()) : slerp_truth(p.os_attitude, grid);
+// Grid on the phone clock, every sensor held (or the magnetometer extrapolated).
+OnGrid on_grid(const TyrexOptions &o, const PhoneRecording &p, const Vec3Stream &acc, const Vec3Stream &gyr,
+               const Vec3Stream &mag) {
+  OnGrid g;
+  g.span = common_span({&acc, &gyr, &mag});
+  g.grid = uniform_grid(g.span.first, g.span.last, o.rate_hz);
+  const double max_age = o.gaps == TyrexOptions::Gaps::drop ? o.max_hold_s : 0.0;
+  g.a = hold(acc, g.grid, max_age);
+  g.w = hold(gyr, g.grid, max_age);
+  g.m = o.extrapolate_mag ? extrapolate_linear(mag, g.grid, max_age) : hold(mag, g.grid, max_age);
+  g.stale_a = count_stale(acc, g.grid, o.max_hold_s);
+  g.stale_w = count_stale(gyr, g.grid, o.max_hold_s);
+  g.stale_m = count_stale(mag, g.grid, o.max_hold_s);
+  g.os = p.os_attitude.empty() ? std::vector<Quat>(g.grid.size(), nan_quat()) : slerp_truth(p.os_attitude, g.grid);
+  g.t.resize(g.grid.size());
+  for (std::size_t k = 0; k < g.grid.size(); ++k) g.t[k] = g.grid[k] + p.time_alignment_s;
+  return g;
+}
 
-  // Estimate times on the mocap clock; integral nanosecond steps when 1e9 / rate is an integer.
-  const double tau = p.time_alignment_s;
-  std::vector<double> t(grid.size());
-  for (std::size_t k = 0; k < grid.size(); ++k) t[k] = grid[k] + tau;
+// The samples at the estimate times (integral nanosecond steps when 1e9 / rate is an integer), and the steps
+// the gate's timers use.
+void fill_samples(Recording &r, const TyrexOptions &o, const OnGrid &g, double tau, const Quat &device_from_os) {
   const double step_ns = 1e9 / o.rate_hz;
   const bool integral = std::fabs(step_ns - std::round(step_ns)) < 1e-6;
-  const int64_t t0_ns = std::llround(t[0] * 1e9);
-
-  Recording r;
-  r.name = entry.recording;
-  r.source = p.folder;
-  r.inputs = {p.folder, trial.truth_file, ref.model_file};
-  if (own)
-    for (const std::string *f : {&trial.calib_acc_folder, &trial.calib_gyr_folder, &trial.calib_mag_folder})
-      if (!f->empty() && std::find(r.inputs.begin(), r.inputs.end(), *f) == r.inputs.end()) r.inputs.push_back(*f);
-  r.rate_hz = o.rate_hz;
-  r.has_reference = true;
-  r.mag_ref = ref.mag_ref_uT;
-  r.gravity = ref.gravity;
-  r.output_rotation = true_from_magnetic(ref.declination_rad);
-  Quat device_from_os = Quat::Identity();  // device_q = device_from_os (x) q_os
-  switch (o.os_reference) {
-    case OsReference::code: device_from_os = rot_z(2.0 * ref.declination_rad); break;
-    case OsReference::true_north: break;
-    case OsReference::none: device_from_os = rot_z(ref.declination_rad); break;
-  }
+  const int64_t t0_ns = std::llround(g.t[0] * 1e9);
   // The steps as the reference computes them, for the gate's timers (Recording::step_s): the differences in
   // double of its estimate times, a grid started on the mocap clock, (first + tau) + k / rate with 1 / rate
   // rounded first (t_ns would make the gate's ties at 10 and 2 Hz exact). Measured on the 84 development
   // recordings (within 0.1 deg in QAD, yaw, pitch, roll), MichelEkfF / MichelObsF: 10 Hz 81 / 83 (72 / 82 with
   // t_ns), 2 Hz 83 / 84 (77 / 82), 40 Hz 84 / 84 (83 / 84); the differences of t above give 79 / 82, 82 / 83,
   // 83 / 84, and (first + tau) + k / rate 74 / 82, 83 / 84, 82 / 84.
-  r.step_s.assign(grid.size(), 0.0);
+  r.step_s.assign(g.grid.size(), 0.0);
   {
-    const double start = grid[0] + tau, step = 1.0 / o.rate_hz;
-    for (std::size_t k = 1; k < grid.size(); ++k)
+    const double start = g.grid[0] + tau, step = 1.0 / o.rate_hz;
+    for (std::size_t k = 1; k < g.grid.size(); ++k)
       r.step_s[k] = (start + static_cast<double>(k) * step) - (start + static_cast<double>(k - 1) * step);
   }
-  r.samples.reserve(grid.size());
-  for (std::size_t k = 0; k < grid.size(); ++k) {
-    att_sample s = make_sample(integral ? t0_ns + static_cast<int64_t>(k) * std::llround(step_ns) : std::llround(t[k] * 1e9));
+  r.samples.reserve(g.grid.size());
+  for (std::size_t k = 0; k < g.grid.size(); ++k) {
+    att_sample s =
+        make_sample(integral ? t0_ns + static_cast<int64_t>(k) * std::llround(step_ns) : std::llround(g.t[k] * 1e9));
     // A sensor without a recent sample (see max_hold_s) is absent from this sample.
-    s.valid = (w[k].allFinite() ? uint32_t{ATT_S_GYRO} : 0u) | (a[k].allFinite() ? uint32_t{ATT_S_ACCEL} : 0u) |
-              (m[k].allFinite() ? uint32_t{ATT_S_MAG} : 0u);
-    s.gyro = to_att(w[k]);
-    s.accel = to_att(a[k]);
-    s.mag = to_att(m[k]);
-    if (is_finite(os[k])) {
+    s.valid = (g.w[k].allFinite() ? uint32_t{ATT_S_GYRO} : 0u) | (g.a[k].allFinite() ? uint32_t{ATT_S_ACCEL} : 0u) |
+              (g.m[k].allFinite() ? uint32_t{ATT_S_MAG} : 0u);
+    s.gyro = to_att(g.w[k]);
+    s.accel = to_att(g.a[k]);
+    s.mag = to_att(g.m[k]);
+    if (is_finite(g.os[k])) {
       s.valid |= ATT_S_DEVICE_ATTITUDE;
-      s.device_q = to_att((device_from_os * os[k]).normalized());
+      s.device_q = to_att((device_from_os * g.os[k]).normalized());
     }
     r.samples.push_back(s);
   }
+}
 
-  // Ground truth at the estimate times; the window, the reference's bad-frame mask and the 5 s convergence
-  // cut make the score mask, in the reference's order (getAttitudeErrors, then the caller's cut).
+// Ground truth at the estimate times; the window, the reference's bad-frame mask and the 5 s convergence
+// cut make the score mask, in the reference's order (getAttitudeErrors, then the caller's cut). Returns how
+// many kept samples lie beside a lost mocap frame and are not scored.
+std::size_t fill_truth(Recording &r, const TyrexOptions &o, const TyrexTrial &trial, const std::vector<double> &t) {
   r.truth = slerp_truth(trial.truth.attitude, t);
   r.score_mask.assign(t.size(), 0);
   std::vector<std::size_t> rows;  // the window's samples
@@ -335,7 +320,10 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
     if (is_finite(r.truth[k])) r.score_mask[k] = 1;
     else if (!trial.truth.attitude.t.empty() && t[k] <= trial.truth.attitude.t.back()) ++on_lost_frame;
   }
+  return on_lost_frame;
+}
 
+void describe(Recording &r, const TyrexOptions &o, const ManifestEntry &entry, std::size_t grid_samples) {
   r.info["dataset"] = "tyrex-smartphone-benchmark";
   r.info["license"] = "CeCILL-2.1";
   r.info["citation"] = kCitation;
@@ -347,8 +335,14 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
   r.info["calib_set"] = entry.calib_set;
   r.info["calibration"] = std::string(calibration_choice_name(o.mag)) + "/" + calibration_choice_name(o.gyr) + "/" +
                           calibration_choice_name(o.acc);
-  r.info["grid_samples"] = std::to_string(grid.size());
-  r.warnings.insert(r.warnings.end(), calibration_warnings.begin(), calibration_warnings.end());
+  r.info["grid_samples"] = std::to_string(grid_samples);
+}
+
+// What the grid and the truth left out: stale sensors, a stream ending early, samples beside a lost frame or
+// after the ground truth ends.
+void warn(Recording &r, const TyrexOptions &o, const TyrexTrial &trial, const OnGrid &g, const Vec3Stream &acc,
+          const Vec3Stream &gyr, const Vec3Stream &mag, std::size_t on_lost_frame) {
+  const bool drop = o.gaps == TyrexOptions::Gaps::drop;
   auto warn_stale = [&](std::size_t n, const Vec3Stream &st) {
     if (!n) return;
     char age[32];
@@ -356,25 +350,71 @@ Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entr
     r.warnings.push_back(std::to_string(n) + " grid samples " + (drop ? "without the " : "hold a stale ") + st.name +
                          " (no sample in the last " + age + " s; gaps: " + (drop ? "drop" : "hold") + ")");
   };
-  warn_stale(stale_w, gyr);
-  warn_stale(stale_a, acc);
-  warn_stale(stale_m, mag);
+  warn_stale(g.stale_w, gyr);
+  warn_stale(g.stale_a, acc);
+  warn_stale(g.stale_m, mag);
   for (const Vec3Stream *st : {&acc, &gyr, &mag})
-    if (st->t.back() < span.last + 1e-9 && std::min({acc.t.back(), gyr.t.back(), mag.t.back()}) == st->t.back() &&
+    if (st->t.back() < g.span.last + 1e-9 && std::min({acc.t.back(), gyr.t.back(), mag.t.back()}) == st->t.back() &&
         std::max({acc.t.back(), gyr.t.back(), mag.t.back()}) - st->t.back() > 1.0)
       r.warnings.push_back("the " + st->name + " ends " +
                            std::to_string(std::max({acc.t.back(), gyr.t.back(), mag.t.back()}) - st->t.back()) +
                            " s before the other streams: the grid stops there");
   std::size_t beyond_truth = 0;
-  for (std::size_t k = 0; k < t.size(); ++k)
-    if (t[k] >= o.window_start_s && t[k] <= o.window_end_s && !trial.truth.attitude.t.empty() &&
-        t[k] > trial.truth.attitude.t.back() + 1.0 / std::max(1.0, trial.truth.frame_rate_hz))
+  for (std::size_t k = 0; k < g.t.size(); ++k)
+    if (g.t[k] >= o.window_start_s && g.t[k] <= o.window_end_s && !trial.truth.attitude.t.empty() &&
+        g.t[k] > trial.truth.attitude.t.back() + 1.0 / std::max(1.0, trial.truth.frame_rate_hz))
       ++beyond_truth;
   if (on_lost_frame)
     r.warnings.push_back(std::to_string(on_lost_frame) + " samples the reference's bad-frame mask keeps fall next to a lost "
                          "mocap frame (the reference scores them against [0 0 0 0]): not scored");
   if (beyond_truth)
     r.warnings.push_back(std::to_string(beyond_truth) + " samples of the scored window lie after the ground truth ends (not scored)");
+}
+
+}  // namespace
+
+Recording build_tyrex_recording(const TyrexOptions &o, const ManifestEntry &entry, TyrexCalibrationCache &cache) {
+  if (!(o.rate_hz > 0) || !std::isfinite(o.rate_hz)) throw Error(entry.recording + ": rate must be positive");
+  const TyrexTrial trial = read_tyrex_trial(o.root, entry);
+  const PhoneRecording &p = trial.phone;
+  if (!p.has_time_alignment) throw Error(p.folder + ": timeAlignment.txt is missing (the phone -> mocap offset)");
+  const EarthReference ref = tyrex_reference(o.wmm_folder);
+
+  std::shared_ptr<const CalibrationSet> own;
+  std::vector<std::string> calibration_warnings;
+  if (needs_own(o.acc) || needs_own(o.gyr) || needs_own(o.mag))
+    own = cache.get(trial, ref.mag_ref_uT.norm(), ref.gravity, &calibration_warnings);
+  // The OS gyro exists on Android only (on iOS "os" is the raw stream); the OS never calibrates the
+  // accelerometer for the benchmark ("os" accelerometer = raw).
+  const Vec3Stream none;
+  const Vec3Stream acc = choose(o.acc, p.accelerometer, none, own ? &own->accelerometer : nullptr);
+  const Vec3Stream gyr = choose(o.gyr, p.gyroscope, p.gyroscope_calibrated, own ? &own->gyroscope : nullptr);
+  const Vec3Stream mag = choose(o.mag, p.magnetometer, p.magnetometer_calibrated, own ? &own->magnetometer : nullptr);
+  const OnGrid g = on_grid(o, p, acc, gyr, mag);
+
+  Recording r;
+  r.name = entry.recording;
+  r.source = p.folder;
+  r.inputs = {p.folder, trial.truth_file, ref.model_file};
+  if (own)
+    for (const std::string *f : {&trial.calib_acc_folder, &trial.calib_gyr_folder, &trial.calib_mag_folder})
+      if (!f->empty() && std::find(r.inputs.begin(), r.inputs.end(), *f) == r.inputs.end()) r.inputs.push_back(*f);
+  r.rate_hz = o.rate_hz;
+  r.has_reference = true;
+  r.mag_ref = ref.mag_ref_uT;
+  r.gravity = ref.gravity;
+  r.output_rotation = true_from_magnetic(ref.declination_rad);
+  Quat device_from_os = Quat::Identity();  // device_q = device_from_os (x) q_os
+  switch (o.os_reference) {
+    case OsReference::code: device_from_os = rot_z(2.0 * ref.declination_rad); break;
+    case OsReference::true_north: break;
+    case OsReference::none: device_from_os = rot_z(ref.declination_rad); break;
+  }
+  fill_samples(r, o, g, p.time_alignment_s, device_from_os);
+  const std::size_t on_lost_frame = fill_truth(r, o, trial, g.t);
+  describe(r, o, entry, g.grid.size());
+  r.warnings.insert(r.warnings.end(), calibration_warnings.begin(), calibration_warnings.end());
+  warn(r, o, trial, g, acc, gyr, mag, on_lost_frame);
   check_recording(r);
   return r;
 }
