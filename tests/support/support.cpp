@@ -137,6 +137,16 @@ void write_broad_csv(const Recording &r, const std::string &path, std::size_t fi
                       << first_scored << ", " << r.size() << "]]}";
 }
 
+std::vector<std::string> graph_problems(const std::string &yaml, bool resolve) {
+  try {
+    Graph g = parse_graph_text(yaml, "g.yaml", "/graphs");
+    if (resolve) resolve_graph(g, plugins());
+  } catch (const GraphError &e) {
+    return e.problems();
+  }
+  return {};
+}
+
 int run_cli(const std::string &args, std::string *out, std::string *err) {
   static const std::string dir = temp_dir("cli");
   const std::string cmd = std::string(ATTITUDE_CLI) + " " + args + " > " + dir + "/out 2> " + dir + "/err";

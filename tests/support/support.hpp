@@ -58,6 +58,10 @@ void write_broad_csv(const Recording &r, const std::string &path, std::size_t fi
 // error alone.
 int run_cli(const std::string &args, std::string *out = nullptr, std::string *err = nullptr);
 
+// The problems parse_graph_text (and, with `resolve`, resolve_graph against test::plugins()) reports for a
+// graph's text (as "g.yaml" in "/graphs"); empty when it is accepted.
+std::vector<std::string> graph_problems(const std::string &yaml, bool resolve = true);
+
 // A fresh folder for files a test writes (under the system temp folder, unique per process and name).
 std::string temp_dir(const std::string &name);
 

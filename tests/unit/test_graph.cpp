@@ -12,16 +12,6 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-std::vector<std::string> problems_of(const std::string &yaml, bool resolve = true) {
-  try {
-    Graph g = parse_graph_text(yaml, "g.yaml", "/graphs");
-    if (resolve) resolve_graph(g, test::plugins());
-  } catch (const GraphError &e) {
-    return e.problems();
-  }
-  return {};
-}
-
 const char *kGood = R"(experiment: t
 inputs:
   - {type: broad, paths: [a.mat]}
@@ -46,13 +36,13 @@ TEST_CASE("a valid graph parses and resolves", "[graph]") {
 }
 
 TEST_CASE("syntax errors carry the position", "[graph]") {
-  const auto p = problems_of("experiment: t\ninputs: [\n", false);
+  const auto p = test::graph_problems("experiment: t\ninputs: [\n", false);
   REQUIRE(p.size() == 1);
   CHECK_THAT(p[0], Contains("g.yaml:") && Contains("YAML syntax error"));
 }
 
 TEST_CASE("unknown keys are reported with a suggestion", "[graph]") {
-  const auto p = problems_of(R"(experiment: t
+  const auto p = test::graph_problems(R"(experiment: t
 inputs:
   - {type: broad, pathz: [a.mat]}
 filters: [madgwick]
@@ -63,7 +53,7 @@ filters: [madgwick]
 }
 
 TEST_CASE("every problem of a graph is collected, each at its line", "[graph]") {
-  const auto p = problems_of(R"(experiment: t
+  const auto p = test::graph_problems(R"(experiment: t
 inputs:
   - {type: tape, paths: [a.mat]}
 filters:
@@ -82,7 +72,7 @@ sinks:
   REQUIRE(p.size() == 2);
   CHECK_THAT(p[0], Contains("g.yaml:3:") && Contains("'tape' is not a known input type"));
   CHECK_THAT(p[1], Contains("g.yaml:11:") && Contains("'rmse' is not a metric"));
-  const auto q = problems_of(R"(experiment: t
+  const auto q = test::graph_problems(R"(experiment: t
 inputs:
   - {type: broad, paths: [a.mat]}
 filters:
@@ -104,7 +94,7 @@ filters:
 }
 
 TEST_CASE("wrong types and counts are errors", "[graph]") {
-  const auto p = problems_of(R"(experiment: t
+  const auto p = test::graph_problems(R"(experiment: t
 inputs: {type: broad}
 filters:
   - plugin: gyro
@@ -112,7 +102,7 @@ filters:
 )", false);
   REQUIRE(p.size() == 1);
   CHECK_THAT(p[0], Contains("g.yaml:2:") && Contains("inputs: expected a non-empty list"));
-  const auto q = problems_of(R"(experiment: t
+  const auto q = test::graph_problems(R"(experiment: t
 inputs: [{type: broad, paths: a.mat}]
 filters:
   - plugin: gyro
@@ -133,7 +123,7 @@ inputs:
 filters: [gyro]
 )", "g.yaml", "/graphs");
   CHECK(dynamic_cast<const BroadInput &>(*g.inputs[0].config).paths == std::vector<std::string>{"/graphs/data/x.mat", "/from/env/y.mat", "/from/env/z.mat"});
-  const auto p = problems_of(R"(experiment: t
+  const auto p = test::graph_problems(R"(experiment: t
 inputs: [{type: broad, paths: "${NOPE_NOT_SET_ANYWHERE}/x.mat"}]
 filters: [gyro]
 )", false);
@@ -157,7 +147,7 @@ filters:
   CHECK(beta.labels[1] == "0.2");
   CHECK(g.filters[0].params[1].labels == std::vector<std::string>{"full", "half"});
   CHECK(g.filters[1].params[0].alternatives.size() == 2);
-  const auto p = problems_of(R"(experiment: t
+  const auto p = test::graph_problems(R"(experiment: t
 inputs: [{type: broad, paths: a.mat}]
 filters:
   - plugin: madgwick
@@ -169,13 +159,13 @@ filters:
 }
 
 TEST_CASE("duplicate filter names and a top level that is not a mapping are errors", "[graph]") {
-  const auto p = problems_of(R"(experiment: t
+  const auto p = test::graph_problems(R"(experiment: t
 inputs: [{type: broad, paths: a.mat}]
 filters: [madgwick, madgwick]
 )", false);
   REQUIRE(p.size() == 1);
   CHECK_THAT(p[0], Contains("g.yaml:3:") && Contains("'madgwick' is used by another filter"));
-  const auto q = problems_of("- a\n- b\n", false);
+  const auto q = test::graph_problems("- a\n- b\n", false);
   REQUIRE(q.size() == 1);
   CHECK_THAT(q[0], Contains("expected a mapping at the top level"));
 }
@@ -193,18 +183,18 @@ sinks:
   - type: metrics
     metrics: [total_rmse]
 )";
-  auto p = problems_of(head + "    select: {by: user}\n", false);
+  auto p = test::graph_problems(head + "    select: {by: user}\n", false);
   REQUIRE(p.size() == 1);
   CHECK_THAT(p[0], Contains("g.yaml:8:") &&
                        Contains("sinks[0].select.by: 'user' is not a property of every input's recordings; expected one "
                                 "of: recording, input, dataset, group, condition"));
-  p = problems_of(head + "    select: {by: group, metric: qad}\n", false);
+  p = test::graph_problems(head + "    select: {by: group, metric: qad}\n", false);
   REQUIRE(p.size() == 1);
   CHECK_THAT(p[0], Contains("sinks[0].select.metric: 'qad' is not a metric; expected one of: total_rmse"));
-  p = problems_of(head + "    select: {metric: total_rmse}\n", false);
+  p = test::graph_problems(head + "    select: {metric: total_rmse}\n", false);
   REQUIRE(p.size() == 1);
   CHECK_THAT(p[0], Contains("sinks[0].select.by: missing (the recording property that names the folds"));
-  p = problems_of(head + "    select: user\n", false);
+  p = test::graph_problems(head + "    select: user\n", false);
   REQUIRE(p.size() == 1);
   CHECK_THAT(p[0], Contains("sinks[0].select: expected a mapping {by: PROPERTY, metric: METRIC}"));
 
@@ -214,7 +204,7 @@ sinks:
   CHECK(metrics->select.by == "group");
   CHECK(metrics->select.metric == "total_rmse");  // the sink's first metric
   // Two inputs: only what both provide.
-  p = problems_of(R"(experiment: t
+  p = test::graph_problems(R"(experiment: t
 inputs:
   - {type: broad, paths: [a.mat]}
   - {type: tyrex, root: /x, wmm: /w}

@@ -19,30 +19,15 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-void write_csv(const Recording &r, const std::string &path) {
-  std::ofstream f(path);
-  f << "t,gx,gy,gz,ax,ay,az,mx,my,mz,qw,qx,qy,qz\n";
-  f.precision(12);
-  for (std::size_t i = 0; i < r.size(); ++i) {
-    const att_sample &s = r.samples[i];
-    const Quat &q = r.truth[i];
-    f << static_cast<double>(s.t_ns) * 1e-9 << "," << s.gyro.x << "," << s.gyro.y << "," << s.gyro.z << "," << s.accel.x
-      << "," << s.accel.y << "," << s.accel.z << "," << s.mag.x << "," << s.mag.y << "," << s.mag.z << "," << q.w() << ","
-      << q.x() << "," << q.y() << "," << q.z() << "\n";
-  }
-  std::ofstream(path.substr(0, path.size() - 4) + ".meta.json")
-      << "{\"sampling_rate_hz\": 100, \"movement_intervals_samples_half_open\": [[0, " << r.size() << "]]}";
-}
-
 RunSummary run(const std::string &name, const std::vector<std::string> &filters, bool isolate, double timeout,
                std::string *out_dir = nullptr) {
   const std::string dir = test::temp_dir(name);
   if (out_dir) *out_dir = dir + "/out";
   SyntheticSpec spec;
   spec.duration_s = 10;
-  write_csv(synthesize(spec), dir + "/a.csv");
+  test::write_broad_csv(synthesize(spec), dir + "/a.csv");
   spec.seed = 2;
-  write_csv(synthesize(spec), dir + "/b.csv");
+  test::write_broad_csv(synthesize(spec), dir + "/b.csv");
   std::string yaml = "experiment: hostile\ninputs: [{type: broad, paths: [\"" + dir + "/*.csv\"]}]\nplugin_paths: [\"" +
                      test::test_plugin_dir() + "\"]\nfilters:\n";
   for (const auto &f : filters) yaml += "  - " + f + "\n";

@@ -24,16 +24,6 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-std::vector<std::string> problems_of(const std::string &yaml, bool resolve = true) {
-  try {
-    Graph g = parse_graph_text(yaml, "g.yaml", "/graphs");
-    if (resolve) resolve_graph(g, test::plugins());
-  } catch (const GraphError &e) {
-    return e.problems();
-  }
-  return {};
-}
-
 // The expansion bomb: 10 levels, each variable eight copies of the previous one (8^10 bytes, 1 GiB).
 std::string vars_bomb() {
   std::string y = "experiment: t\nvars:\n  v0: \"xxxxxxxx\"\n";
@@ -66,7 +56,7 @@ TEST_CASE("substitute stops at its byte limit and says so", "[graph][limits]") {
 TEST_CASE("a vars expansion bomb is refused at 1 MiB, naming the field", "[graph][limits]") {
   const std::string y = vars_bomb();
   REQUIRE(y.size() < 800);  // the bomb is 737 bytes
-  const auto p = problems_of(y, false);
+  const auto p = test::graph_problems(y, false);
   REQUIRE(p.size() == 1);  // refused at the first field past the budget: nothing after it is read
   // v_k has 8^(k+1) bytes: v6 (2 MiB) is the first past the budget (v0..v5 make 8 + 64 + ... + 8^6 = 299592).
   CHECK_THAT(p[0],
