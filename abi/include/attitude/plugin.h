@@ -151,6 +151,12 @@ typedef struct att_param_desc {
 #define ATT_CAP_DETERMINISTIC ATT_CAP(7)    /* same inputs give bitwise the same outputs */
 #define ATT_CAP_FRAME_NED ATT_CAP(8)        /* accepts ATT_FRAME_NED (ENU is always accepted) */
 #define ATT_CAP_USES_DEVICE_ATTITUDE ATT_CAP(9) /* reads att_sample.device_q (e.g. the OS attitude) */
+/* Not causal (e.g. a smoother): an output may depend on later samples of the same update_batch() call
+ * (update() is a one-sample batch). The host hands such a filter the whole recording in one update_batch()
+ * call, never runs it inside a per-sample wrapper such as its magnetometer gate, and scores it apart from
+ * the causal filters. A bit, not a layout change: ATT_INTERFACE_VERSION stays; a host that does not know
+ * the bit still runs the filter correctly through the v1 calls, each batch smoothed on its own. */
+#define ATT_CAP_NON_CAUSAL ATT_CAP(10)
 
 /* Static description of one filter. Owned by the plugin, valid until deinit() returns. */
 typedef struct att_filter_desc {

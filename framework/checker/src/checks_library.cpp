@@ -70,7 +70,9 @@ std::string check_negotiate(const std::string &path) {
 Outcome check_descriptors(const std::string &path) {
   const Library L = load_negotiated(path);
   Outcome o;
-  constexpr uint64_t kKnownCaps = (uint64_t{1} << 10) - 1;  // ATT_CAP(0) .. ATT_CAP(9) in interface version 1
+  // ATT_CAP(0) .. ATT_CAP(9) in interface version 1, and ATT_CAP_NON_CAUSAL (10), a bit added without a new
+  // version (attitude/plugin.h).
+  constexpr uint64_t kKnownCaps = (uint64_t{1} << 11) - 1;
   constexpr uint32_t kKnownFlags = ATT_PF_RUNTIME | ATT_PF_READONLY;
   std::size_t params = 0;
   for (uint32_t i = 0; i < L.lib->filter_count; ++i) {

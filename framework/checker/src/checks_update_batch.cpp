@@ -1,5 +1,6 @@
 // update_batch(): the same outputs as update(), strides, short counts and errors in the middle of a batch.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <iterator>
 #include <string>
@@ -17,6 +18,7 @@ struct Batch {
   const Run &want;
   bool bits;  // compare bitwise (ATT_CAP_DETERMINISTIC)
   uint32_t n;
+  const char *reference = "update()";  // what `want` is, for the messages
 
   // update_batch over s[begin, begin + count) into the same indices of `into`; it must process them all.
   void run(uint32_t begin, uint32_t count, Run &into) const {
@@ -84,7 +86,8 @@ void larger_structs(const Batch &b) {
       if (obuf[i * os + k] != 0xA5)
         fail("update_batch wrote past an output's hdr.size (output " + std::to_string(i) + ")");
   }
-  require_same(got, b.want, b.s, 0, b.bits, "update_batch with larger structs and strides differs from update()");
+  require_same(got, b.want, b.s, 0, b.bits,
+               std::string("update_batch with larger structs and strides differs from ") + b.reference);
 }
 
 // Outputs NULL for the first half: the state advances all the same.
@@ -140,12 +143,72 @@ void no_samples(const Batch &b) {
     fail("update_batch of 0 samples returned " + code(r) + " with " + std::to_string(done) + " processed");
 }
 
+// A non-causal filter (ATT_CAP_NON_CAUSAL): update_batch over the whole recording, from a fresh
+// initialize(), is a function of its input: every output finite and unit, the same outputs for the same
+// input twice (bitwise with ATT_CAP_DETERMINISTIC) and with larger structs and strides; an error in the
+// middle stops it with *processed = its index and outputs equal to a batch of the samples before it alone;
+// NULL outputs and an empty batch are accepted. (update_batch cannot equal update() per sample here.)
+std::string check_whole_batch(Instance &f, const std::vector<att_sample> &s, bool bits) {
+  const auto n = static_cast<uint32_t>(s.size());
+  Run none;
+  none.out.assign(s.size(), make_output());
+  none.rc.assign(s.size(), ATT_OK);
+  auto whole = [&](const std::vector<att_sample> &in) {
+    const Batch b{f, in, none, bits, static_cast<uint32_t>(in.size())};
+    Run r = b.blank();
+    f.init();
+    b.run(0, b.n, r);
+    return r;
+  };
+  const Run first = whole(s);
+  for (uint32_t i = 0; i < n; ++i) {
+    const att_output &o = first.out[i];
+    if (!(o.valid & ATT_O_ATTITUDE)) continue;
+    const double q2 = o.q.w * o.q.w + o.q.x * o.q.x + o.q.y * o.q.y + o.q.z * o.q.z;
+    if (!std::isfinite(q2) || std::fabs(q2 - 1.0) > 1e-6) fail(at(s[i], i) + ": attitude not finite and unit");
+  }
+  require_same(whole(s), first, s, 0, bits, "update_batch over the same recording twice gives other outputs");
+  const Batch b{f, s, first, bits, n, "update_batch with normal strides"};
+  larger_structs(b);
+  // Stops at an error; the samples before it are what a batch of them alone gives.
+  const uint32_t k = 40;
+  std::vector<att_sample> bad(s.begin(), s.begin() + 80);
+  bad[k].t_ns = bad[k - 1].t_ns;
+  f.init();
+  std::vector<att_output> outs(bad.size(), make_output());
+  uint32_t done = 999;
+  att_filter *raw = f.raw();
+  const att_result r = raw->update_batch(raw, bad.data(), static_cast<uint32_t>(bad.size()), sizeof(att_sample),
+                                         outs.data(), sizeof(att_output), &done);
+  if (r != ATT_E_TIME)
+    fail("update_batch with a repeated t_ns at index " + std::to_string(k) + " returned " + code(r) +
+         ", expected ATT_E_TIME");
+  if (done != k)
+    fail("update_batch stopped by the sample at index " + std::to_string(k) + " reported " + std::to_string(done) +
+         " processed");
+  const std::vector<att_sample> head(s.begin(), s.begin() + k);
+  Run got = whole(head);
+  got.out.assign(outs.begin(), outs.begin() + k);
+  require_same(got, whole(head), head, 0, bits,
+               "update_batch stopped at an error: its outputs differ from a batch of the samples before it");
+  f.init();
+  done = 0;
+  if (raw->update_batch(raw, s.data(), n, sizeof(att_sample), nullptr, sizeof(att_output), &done) < 0 || done != n)
+    fail("update_batch with outputs NULL failed after " + std::to_string(done) + " samples: " + f.error());
+  no_samples(b);
+  return std::string("non-causal (ATT_CAP_NON_CAUSAL): the whole recording in one call, finite unit outputs, ") +
+         (bits ? "bitwise" : "within 1e-9") +
+         " the same for the same input twice and with larger structs and strides; stops at an error with "
+         "*processed = its index and the outputs of the samples before it alone; NULL outputs accepted";
+}
+
 }  // namespace
 
 std::string check_update_batch(Ctx &c) {
   const auto &s = data().samples;
   Instance f(c.L, c.d);
   if (!f.has_batch()) throw Skip{"the instance has no update_batch slot (hosts fall back to update())"};
+  if (c.d->capabilities & ATT_CAP_NON_CAUSAL) return check_whole_batch(f, s, deterministic(*c.d));
   f.init();
   const Run want = run_updates(f, s);
   // Per-sample codes are not returned by update_batch: only warnings-or-better are comparable; require the

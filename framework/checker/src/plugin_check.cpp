@@ -76,7 +76,9 @@ const std::vector<PluginCheckInfo> kChecks = {
      "last sample has one (also in NED when declared)"},
     {"update-batch", true,
      "update_batch gives the same outputs as update() for any block split, larger strides and struct sizes, NULL "
-     "outputs; it stops at the first error with *processed = its index"},
+     "outputs; it stops at the first error with *processed = its index (a non-causal filter, ATT_CAP_NON_CAUSAL: "
+     "the whole recording in one call gives finite unit outputs, the same twice and with larger structs and "
+     "strides, and stopped at an error, those of the samples before it alone)"},
     {"state", true,
      "attitude.state/1 (if offered): save, continue, load into a new instance and into the same one give identical "
      "continuations; short buffers and wrong blobs are refused"},

@@ -272,6 +272,18 @@ FilterInstance::RunStatus FilterInstance::run(const std::vector<att_sample> &sam
                                               std::size_t block, double timeout_s) {
   outputs.assign(samples.size(), make_output());
   if (block == 0) block = 1;
+  // A non-causal filter's output depends on the later samples of its call: it gets them all in one.
+  if (entry_.desc->capabilities & ATT_CAP_NON_CAUSAL) {
+    if (samples.size() > UINT32_MAX) {
+      RunStatus st;
+      st.ok = false;
+      st.code = ATT_E_INVALID_ARG;
+      st.message = std::string(entry_.desc->id) + ": a non-causal filter takes the recording in one call, and " +
+                   std::to_string(samples.size()) + " samples are more than one update_batch() call can hold";
+      return st;
+    }
+    block = std::max<std::size_t>(samples.size(), 1);
+  }
   const std::size_t n_block = std::min(block, std::max<std::size_t>(samples.size(), 1));
   ReadOnlySamples input(n_block);  // the plugin reads each block from a read-only copy
   const auto t0 = std::chrono::steady_clock::now();

@@ -46,6 +46,15 @@ FilterInstance::RunStatus run_gated(FilterInstance &f, const std::vector<att_sam
                  std::to_string(samples.size()) + " samples";
     return st;
   }
+  if (f.desc().capabilities & ATT_CAP_NON_CAUSAL) {
+    st.ok = false;
+    st.code = ATT_E_UNSUPPORTED;
+    const std::string id = f.desc().id;
+    st.message = id +
+                 ": a non-causal filter (ATT_CAP_NON_CAUSAL) cannot run inside the magnetometer gate, "
+                 "which feeds it one sample at a time; run it without the gate";
+    return st;
+  }
   const bool given_steps = !step_s.empty();
   att_filter *raw = f.raw();
   const att_ext_state *ext = nullptr;

@@ -376,7 +376,8 @@ std::string capability_names(uint64_t caps) {
       {ATT_CAP_USES_MAG, "mag"},            {ATT_CAP_OUT_COVARIANCE, "covariance"},
       {ATT_CAP_OUT_GYRO_BIAS, "gyro-bias"}, {ATT_CAP_USES_QSF, "qsf"},
       {ATT_CAP_REALTIME_SAFE, "realtime"},  {ATT_CAP_DETERMINISTIC, "deterministic"},
-      {ATT_CAP_FRAME_NED, "ned"},           {ATT_CAP_USES_DEVICE_ATTITUDE, "device-attitude"}};
+      {ATT_CAP_FRAME_NED, "ned"},           {ATT_CAP_USES_DEVICE_ATTITUDE, "device-attitude"},
+      {ATT_CAP_NON_CAUSAL, "non-causal"}};
   std::string s;
   uint64_t known = 0;
   for (const auto &n : names) {

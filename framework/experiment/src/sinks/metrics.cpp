@@ -252,35 +252,71 @@ Table sweep_table(const Graph &g, const MetricsSink &sink, const RunSummary &s, 
   return t;
 }
 
-}  // namespace
+// A non-causal filter (ATT_CAP_NON_CAUSAL, e.g. a smoother): scored apart from the causal ones.
+bool non_causal(const Graph &g, std::size_t filter_index) {
+  if (filter_index >= g.filters.size()) return false;
+  const att_filter_desc *d = g.filters[filter_index].entry.desc;
+  return d && (d->capabilities & ATT_CAP_NON_CAUSAL);
+}
 
-std::vector<std::string> MetricsSink::end_files() const { return table_files(out, {"", "-sweep", "-selection", "-cv"}); }
+// The jobs of the causal (offline = false) or the non-causal filters only.
+RunSummary part_of(const Graph &g, const RunSummary &s, bool offline) {
+  RunSummary p = s;
+  p.jobs.clear();
+  for (const auto &j : s.jobs)
+    if (non_causal(g, j.filter_index) == offline) p.jobs.push_back(j);
+  return p;
+}
 
-void MetricsSink::finish(RunEnd &end) const {
-  emit_table(metrics_table(end.graph, *this, end.summary), out, print, "", end);
-  if (!select.by.empty()) {
+// The tables of one part: the scores, the cross-validated selection and the sweep, as <out><suffix>...
+void emit_part(const MetricsSink &sink, const RunSummary &part, bool offline, RunEnd &end) {
+  const std::string suffix = offline ? "-offline" : "";
+  Table t = metrics_table(end.graph, sink, part);
+  if (offline) t.title += "; non-causal filters (smoothers), apart from the causal ones";
+  emit_table(t, sink.out, sink.print, suffix, end);
+  if (!sink.select.by.empty()) {
     // The cross-validated selection (attitude/experiment/selection.hpp), from the jobs' scores.
     std::vector<std::string> names;
-    for (const auto &fs : end.graph.filters) names.push_back(fs.name);
+    for (std::size_t fi = 0; fi < end.graph.filters.size(); ++fi)
+      if (non_causal(end.graph, fi) == offline) names.push_back(end.graph.filters[fi].name);
     try {
-      const auto sel = cross_validate(end.summary, names, select);
-      emit_table(selection_table(end.graph.experiment, sel, select), out, print, "-selection", end);
-      emit_table(selection_comparison_table(end.graph.experiment, sel, select), out, print, "-cv", end);
+      const auto sel = cross_validate(part, names, sink.select);
+      emit_table(selection_table(end.graph.experiment, sel, sink.select), sink.out, sink.print, suffix + "-selection",
+                 end);
+      emit_table(selection_comparison_table(end.graph.experiment, sel, sink.select), sink.out, sink.print,
+                 suffix + "-cv", end);
     } catch (const std::exception &e) {
       end.summary.problems.push_back(e.what());
       if (end.print) end.print(std::string(e.what()) + "\n");
     }
   }
   std::vector<std::string> best;
-  const Table sw = sweep_table(end.graph, *this, end.summary, best);
+  const Table sw = sweep_table(end.graph, sink, part, best);
   if (!sw.rows.empty()) {
-    emit_table(sw, out, print, "-sweep", end);
-    if (print && end.print && !best.empty()) {
+    emit_table(sw, sink.out, sink.print, suffix + "-sweep", end);
+    if (sink.print && end.print && !best.empty()) {
       std::string lines;
       for (const auto &b : best) lines += b + "\n";
       end.print(lines);
     }
   }
+}
+
+}  // namespace
+
+std::vector<std::string> MetricsSink::end_files() const {
+  return table_files(out, {"", "-sweep", "-selection", "-cv", "-offline", "-offline-sweep", "-offline-selection",
+                           "-offline-cv"});
+}
+
+// Non-causal filters are never ranked with causal ones: their rows, selection and sweep go to
+// <out>-offline, <out>-offline-selection, -offline-cv and -offline-sweep. Without any, the tables are as before.
+void MetricsSink::finish(RunEnd &end) const {
+  bool any_offline = false, any_causal = false;
+  for (const auto &j : end.summary.jobs) (non_causal(end.graph, j.filter_index) ? any_offline : any_causal) = true;
+  if (any_causal || !any_offline)
+    emit_part(*this, any_offline ? part_of(end.graph, end.summary, false) : end.summary, false, end);
+  if (any_offline) emit_part(*this, part_of(end.graph, end.summary, true), true, end);
 }
 
 SinkKind metrics_sink_kind() {

@@ -14,6 +14,14 @@
 // and optionally a public member `state` of a trivially copyable type: the SDK then implements the
 // "attitude.state/1" extension by copying it (keep coefficients and parameters outside `state`).
 //
+// A non-causal filter (ATT_CAP_NON_CAUSAL, e.g. a smoother) provides instead of update():
+//
+//   void update_batch(const Params&, const attitude::sdk::Sample *samples, std::size_t count,
+//                     att_output *outputs);                  // outputs[i].hdr is already set, full size
+//
+// The SDK checks every sample of the call first (struct, time order) and hands the filter the samples
+// before the first bad one in one call; update() is a batch of one sample.
+//
 // Then one macro per library:   ATTITUDE_PLUGIN_LIBRARY(MyFilter, MyOtherFilter)
 //
 // The SDK validates every parameter value (count, range, type, runtime flag) before it reaches Params,
@@ -214,6 +222,7 @@ template <class P>
 class ParamTable {
  public:
   ParamTable(std::initializer_list<ParamBinding<P>> specs) : specs_(specs) { finalize(); }
+  explicit ParamTable(std::vector<ParamBinding<P>> specs) : specs_(std::move(specs)) { finalize(); }
   ParamTable(const ParamTable &) = delete;
   ParamTable &operator=(const ParamTable &) = delete;
   ParamTable(ParamTable &&o) noexcept : specs_(std::move(o.specs_)) { finalize(); }
@@ -271,6 +280,14 @@ struct has_state : std::false_type {};
 template <class F>
 struct has_state<F, std::void_t<decltype(std::declval<F &>().state)>>
     : std::bool_constant<std::is_trivially_copyable_v<std::decay_t<decltype(std::declval<F &>().state)>>> {};
+
+// A non-causal filter: it has update_batch(params, samples, count, outputs) instead of update().
+template <class F, class = void>
+struct has_whole_batch : std::false_type {};
+template <class F>
+struct has_whole_batch<F, std::void_t<decltype(std::declval<F &>().update_batch(
+                              std::declval<const typename F::Params &>(), std::declval<const Sample *>(),
+                              std::size_t{0}, std::declval<att_output *>()))>> : std::true_type {};
 
 inline void set_error(char (&buf)[256], const char *msg) { std::snprintf(buf, sizeof buf, "%s", msg); }
 
@@ -366,26 +383,22 @@ class Thunks {
     return std::isfinite(n2) && std::fabs(n2 - 1.0) < 1e-6;
   }
 
-  // The per-sample path shared by update() and update_batch(). `out` is full size.
-  static att_result step(Inst *s, const att_sample *smp, att_output &out) {
+  // Checks one sample and computes its step, as the next one after s->t_prev (ATT_OK or the error).
+  static att_result admit(Inst *s, const att_sample *smp, int64_t t_prev, bool have_time, bool first, Sample &sample) {
     if (!smp || smp->hdr.type != ATT_T_SAMPLE || smp->hdr.size < offsetof(att_sample, device_q))
       return fail(s, ATT_E_INVALID_ARG, "bad att_sample (NULL, wrong type or size below the v1 minimum)");
     if (!s->initialized) return fail(s, ATT_E_BAD_STATE, "update before initialize");
     double dt = 0.0;
-    if (s->have_time) {
-      if (smp->t_ns <= s->t_prev) return fail(s, ATT_E_TIME, "sample time is not after the previous sample");
-      dt = static_cast<double>(smp->t_ns - s->t_prev) * 1e-9;
+    if (have_time) {
+      if (smp->t_ns <= t_prev) return fail(s, ATT_E_TIME, "sample time is not after the previous sample");
+      dt = static_cast<double>(smp->t_ns - t_prev) * 1e-9;
     }
-    const bool first = s->fresh;
-    Sample sample{smp, dt, first,
-                  smp->hdr.size >= sizeof(att_sample) && (smp->valid & ATT_S_DEVICE_ATTITUDE) != 0};
-    out.t_ns = smp->t_ns;
-    out.valid = 0;
-    out.status = 0;
-    s->impl.update(s->params, sample, out);
-    s->t_prev = smp->t_ns;
-    s->have_time = true;
-    s->fresh = false;
+    sample = Sample{smp, dt, first, smp->hdr.size >= sizeof(att_sample) && (smp->valid & ATT_S_DEVICE_ATTITUDE) != 0};
+    return ATT_OK;
+  }
+
+  // After a filter wrote `out`: the numeric guard, then the sample's code.
+  static att_result finish(Inst *s, att_output &out) {
     if (!output_ok(out)) {
       s->impl.initialize(s->params, s->init);
       s->fresh = true;
@@ -395,6 +408,76 @@ class Thunks {
     }
     if (s->skip_mask != 0 && (out.status & s->skip_mask) == s->skip_mask) return ATT_W_SAMPLE_IGNORED;
     return ATT_OK;
+  }
+
+  // The per-sample path shared by update() and update_batch(). `out` is full size.
+  static att_result step(Inst *s, const att_sample *smp, att_output &out) {
+    if constexpr (has_whole_batch<F>::value) {
+      uint32_t done = 0;
+      att_result code = ATT_OK;
+      const att_result r = whole(s, smp, 1, sizeof(att_sample), &out, sizeof(att_output), &done, &code);
+      return r < 0 ? r : code;
+    } else {
+      Sample sample{};
+      const att_result a = admit(s, smp, s->t_prev, s->have_time, s->fresh, sample);
+      if (a != ATT_OK) return a;
+      out.t_ns = smp->t_ns;
+      out.valid = 0;
+      out.status = 0;
+      s->impl.update(s->params, sample, out);
+      s->t_prev = smp->t_ns;
+      s->have_time = true;
+      s->fresh = false;
+      return finish(s, out);
+    }
+  }
+
+  // A non-causal filter's batch: the samples before the first bad one in one call of F::update_batch. `out`
+  // may be NULL; *code = the last sample's code (a warning) for update().
+  static att_result whole(Inst *s, const att_sample *samples, uint32_t count, uint32_t stride, att_output *outputs,
+                          uint32_t ostride, uint32_t *done, att_result *code) {
+    std::vector<Sample> in;
+    in.reserve(count);
+    int64_t t_prev = s->t_prev;
+    bool have_time = s->have_time;
+    att_result bad = ATT_OK;
+    for (uint32_t i = 0; i < count; ++i) {
+      const auto *smp = reinterpret_cast<const att_sample *>(reinterpret_cast<const char *>(samples) +
+                                                             static_cast<std::size_t>(i) * stride);
+      Sample sample{};
+      bad = admit(s, smp, t_prev, have_time, s->fresh && i == 0, sample);
+      if (bad != ATT_OK) break;
+      in.push_back(sample);
+      t_prev = smp->t_ns;
+      have_time = true;
+    }
+    std::vector<att_output> out(in.size());
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      out[i].hdr.type = ATT_T_OUTPUT;
+      out[i].hdr.size = sizeof(att_output);
+      out[i].t_ns = in[i].raw->t_ns;
+    }
+    if (!in.empty()) {
+      if constexpr (has_whole_batch<F>::value) s->impl.update_batch(s->params, in.data(), in.size(), out.data());
+      s->t_prev = t_prev;
+      s->have_time = true;
+      s->fresh = false;
+    }
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      out[i].t_ns = in[i].raw->t_ns;
+      const att_result r = finish(s, out[i]);
+      if (outputs) {
+        auto *dst = reinterpret_cast<att_output *>(reinterpret_cast<char *>(outputs) + i * ostride);
+        copy_out(dst, out[i]);
+      }
+      if (r < 0) {
+        *done = static_cast<uint32_t>(i);
+        return r;
+      }
+      *code = r;
+    }
+    *done = static_cast<uint32_t>(in.size());
+    return bad;
   }
 
   static bool check_output_struct(const att_output *out) {
@@ -523,6 +606,10 @@ class Thunks {
         return fail(s, ATT_E_INVALID_ARG, "bad sample array or stride");
       if (outputs && (!check_output_struct(outputs) || output_stride < outputs->hdr.size))
         return fail(s, ATT_E_INVALID_ARG, "bad output array or stride");
+      if constexpr (has_whole_batch<F>::value) {
+        att_result code = ATT_OK;
+        return whole(s, samples, count, sample_stride, outputs, output_stride, &done, &code);
+      }
       const char *in = reinterpret_cast<const char *>(samples);
       char *outp = reinterpret_cast<char *>(outputs);
       const bool direct = outputs && outputs->hdr.size >= sizeof(att_output);

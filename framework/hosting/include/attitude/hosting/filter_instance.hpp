@@ -60,7 +60,8 @@ class FilterInstance {
   att_result guarded_update(const att_sample &s, att_output &out, std::string &problem);
 
   // Runs the samples through update_batch in blocks of `block` samples (update() per sample if the plugin
-  // has no batch slot), writing one output per sample. The outputs are checked on the host side: an
+  // has no batch slot), writing one output per sample; a non-causal filter (ATT_CAP_NON_CAUSAL) gets them all
+  // in one block, whatever `block` says. The outputs are checked on the host side: an
   // attitude that is not finite and unit, or a write past an output struct's size (guard bytes after each),
   // stops the run like an error from the plugin. With timeout_s > 0 the run also stops when it has taken
   // longer (checked between blocks).

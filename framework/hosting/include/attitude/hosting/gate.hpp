@@ -43,7 +43,8 @@ struct GateOptions {
   std::vector<std::pair<std::string, std::vector<double>>> replay_params;
 };
 
-// Runs all samples through the filter one by one with the gating above. Errors (including a filter without
+// Runs all samples through the filter one by one with the gating above; a non-causal filter
+// (ATT_CAP_NON_CAUSAL) is refused, the message naming it. Errors (including a filter without
 // the state extension when replay is on) stop the run and are reported like FilterInstance::run's, with the
 // same guards (guard bytes after each output, exceptions across the interface, exit() during a call) and,
 // with timeout_s > 0, the same time limit (checked before each sample).

@@ -1,0 +1,299 @@
+// robust-smoother (plugin robust_smoother): a forward-backward (two-filter) smoother built on robust (robust_filter.hpp), for analysing
+// recordings after the fact. Not causal (ATT_CAP_NON_CAUSAL): the output at a sample depends on the later
+// samples of the same update_batch() call; the host hands it the whole recording in one call.
+//
+// One update_batch() call:
+//   1. Forward: robust over the samples, continuing from the previous call's state (update() is a batch of
+//      one), with its output on the gyro's clock (gyro_delay applied at the end, step 4).
+//   2. Backward: a fresh robust over the samples in reverse: time t' = t_first + t_last − t, the gyro negated
+//      and moved by one sample (the forward step from k to k+1 with ω_{k+1} is undone by the reverse step
+//      from k+1 to k with −ω_{k+1}), accelerometer and magnetometer of sample k at k. A magnetometer that
+//      lags the gyro by d in forward time leads it in reverse, which robust's history cannot compensate: the
+//      backward pass sees each field re-timed, m(t_k + d) interpolated, with its latency compensation off;
+//      d is the forward pass's latency estimate at the end of the call (mag_latency.hpp, the estimate over
+//      the whole recording), plus mag_delay_offset, as the forward pass uses it (smooth_align; off: the field
+//      as measured, latency 0). The backward pass starts from the data (TRIAD) with the forward pass's last
+//      gyro bias, negated (smooth_bias_prior).
+//   3. Fusion per sample (two-filter smoother, [FP69], [MC14] §6.4 for the multiplicative error): with
+//      q_b = exp(δ) ⊗ q_f (δ a world-frame rotation vector) and the attitude-error covariances P_f, P_b of the
+//      two outputs, the information-weighted mean about the midpoint q_m = exp(δ/2) ⊗ q_f:
+//          x = (P_f − P_b)(P_f + P_b)⁻¹ δ/2,   q = exp(x) ⊗ q_m,   P = P_f (P_f + P_b)⁻¹ P_b.
+//      Swapping the passes (δ → −δ) gives the same x and q_m: the fusion is symmetric in time. Where only
+//      one pass has an attitude (the forward's first samples), that one is output.
+//   4. The output is the fused attitude at t_k + gyro_delay (the gyro's latency against the true motion,
+//      as robust): interpolated between the fused attitudes around that time (geodesic), extrapolated with
+//      the forward's last rate past the end of the call.
+// The gyro bias output is the forward pass's; the status bits are the forward pass's, without
+// ATT_ST_UNINITIALIZED where the backward pass gave the attitude.
+//
+// [FP69] D. C. Fraser, J. E. Potter, "The optimum linear smoother as a combination of two optimum linear
+//        filters", IEEE Trans. Automatic Control 14(4), 1969.
+// [MC14] F. L. Markley, J. L. Crassidis, "Fundamentals of Spacecraft Attitude Determination and Control",
+//        Springer 2014.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "../robust/robust_filter.hpp"
+
+namespace {
+
+using attitude::sdk::ParamBinding;
+
+enum class Pass : int { kFused = 0, kForward = 1, kBackward = 2 };
+
+struct SmootherParams : ::Params {
+  Pass pass;           // what is output (diagnostics: one pass alone)
+  bool align;          // the backward pass sees the field re-timed by the forward's latency estimate
+  double back_offset;  // s: added to the forward's latency estimate for the backward pass's re-timing
+  bool bias_prior;     // the backward pass starts with the forward's last gyro bias (negated)
+};
+
+// One of robust's parameters as the smoother's (the same id, key, range and default).
+ParamBinding<SmootherParams> lifted(const ParamBinding<::Params> &b) {
+  ParamBinding<SmootherParams> s;
+  s.desc = b.desc;
+  s.defaults = b.defaults;
+  s.labels_storage = b.labels_storage;
+  s.key = b.key;
+  s.unit = b.unit;
+  s.description = b.description;
+  s.set = [f = b.set](SmootherParams &p, const double *v) { f(p, v); };
+  s.get = [f = b.get](const SmootherParams &p, double *v) { f(p, v); };
+  return s;
+}
+
+using Mat3 = Eigen::Matrix3d;
+
+Mat3 cov_of(const att_output &o) {
+  Mat3 C;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) C(i, j) = o.cov[3 * i + j];
+  return C;
+}
+
+bool has_attitude(const att_output &o) {
+  return (o.valid & ATT_O_ATTITUDE) && !(o.status & ATT_ST_UNINITIALIZED);
+}
+
+// The fused attitude and covariance of two estimates (step 3 of the header); false when P_f + P_b is not
+// positive definite (then the caller keeps the forward estimate).
+bool fuse(const att_output &f, const att_output &b, pm::Q &q, Mat3 &P) {
+  if (!(f.valid & ATT_O_COVARIANCE) || !(b.valid & ATT_O_COVARIANCE)) return false;
+  const pm::Q qf = pm::q4(f.q), qb = pm::q4(b.q);
+  const pm::V3 d = pm::log_rotvec(qb * pm::conj(qf));
+  const pm::Q qm = pm::normalized(pm::exp_rotvec(0.5 * d) * qf);
+  const Mat3 Pf = cov_of(f), Pb = cov_of(b);
+  const Mat3 S = Pf + Pb;
+  const Eigen::LLT<Mat3> llt(S);
+  if (!S.allFinite() || llt.info() != Eigen::Success) return false;
+  const Eigen::Vector3d x = (Pf - Pb) * llt.solve(0.5 * Eigen::Vector3d(d.x, d.y, d.z));
+  q = pm::normalized(pm::exp_rotvec({x(0), x(1), x(2)}) * qm);
+  P = Pf * llt.solve(Pb);
+  P = (0.5 * (P + P.transpose())).eval();
+  return pm::finite(q) && P.allFinite();
+}
+
+// The attitude a fraction `f` of the way from a to b along the geodesic (f may exceed 1: extrapolation).
+pm::Q between(const pm::Q &a, const pm::Q &b, double f) {
+  return pm::normalized(a * pm::exp_rotvec(f * pm::log_rotvec(pm::conj(a) * b)));
+}
+
+class RobustSmoother {
+ public:
+  using Params = SmootherParams;
+
+  static sdk::FilterInfo info() {
+    return {"robust-smoother",
+            "Forward-backward smoother on robust (offline)",
+            "1.0.0",
+            "attitude",
+            "Two-filter smoother for recordings analysed after the fact: robust forward, robust on the "
+            "time-reversed recording (gyro negated, magnetometer re-timed by the forward pass's latency estimate), "
+            "and per sample the information-weighted mean of the two attitudes with their error covariances "
+            "(Fraser and Potter 1969). Not causal: an output depends on the later samples of its update_batch() "
+            "call.",
+            ATT_CAP_USES_GYRO | ATT_CAP_USES_ACCEL | ATT_CAP_USES_MAG | ATT_CAP_OUT_COVARIANCE | ATT_CAP_OUT_GYRO_BIAS |
+                ATT_CAP_DETERMINISTIC | ATT_CAP_FRAME_NED | ATT_CAP_NON_CAUSAL};
+  }
+
+  static sdk::ParamTable<Params> param_table() {
+    std::vector<ParamBinding<Params>> v;
+    const sdk::ParamTable<::Params> robust = Robust::param_table();
+    for (const auto &b : robust.specs()) v.push_back(lifted(b));
+    v.push_back(sdk::boolean<Params>(100, "smooth_align", &Params::align, true,
+                                     "the backward pass sees the field re-timed by the forward pass's magnetometer "
+                                     "latency estimate at the end of the batch (off: as measured, latency 0)"));
+    v.push_back(sdk::real<Params>(103, "smooth_mag_offset", &Params::back_offset, -0.012, -0.1, 0.1, "s",
+                                  "added to the forward pass's magnetometer latency estimate for the backward "
+                                  "pass's re-timing (the result clamped to [0, 0.2] s)"));
+    v.push_back(sdk::boolean<Params>(101, "smooth_bias_prior", &Params::bias_prior, true,
+                                     "the backward pass starts with the forward pass's last gyro bias (negated: "
+                                     "the reversed gyro is -w); off: with initialize()'s"));
+    v.push_back(sdk::enumeration<Params, Pass>(102, "smooth_output", &Params::pass, Pass::kFused,
+                                               {"fused", "forward", "backward"},
+                                               "what is output: the fused estimate, or one pass alone (for "
+                                               "analysis; both with the gyro_delay lead)"));
+    return sdk::ParamTable<Params>(std::move(v));
+  }
+
+  explicit RobustSmoother(const sdk::CreateContext &ctx) : ctx_(ctx), forward_(ctx) {}
+
+  void initialize(const Params &p, const sdk::Init &init) {
+    init_ = init;
+    forward_.initialize(pass_params(p), init);
+  }
+
+  void update_batch(const Params &p, const sdk::Sample *samples, std::size_t n, att_output *out) {
+    const ::Params fp = pass_params(p);
+    std::vector<att_output> fwd(n, blank()), bwd(n, blank());
+    std::vector<pm::V3> rate(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      fwd[k].t_ns = samples[k].raw->t_ns;
+      forward_.update(fp, samples[k], fwd[k]);
+      rate[k] = forward_.state.w;
+    }
+    backward(p, samples, n, fwd[n - 1], bwd);
+    // Fusion on the gyro's clock.
+    std::vector<pm::Q> q(n);
+    std::vector<bool> have(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      att_output &o = out[k];
+      o.valid = fwd[k].valid;
+      o.status = fwd[k].status;
+      o.gyro_bias = fwd[k].gyro_bias;
+      for (int i = 0; i < 9; ++i) o.cov[i] = fwd[k].cov[i];
+      const bool f = has_attitude(fwd[k]) && p.pass != Pass::kBackward;
+      const bool b = has_attitude(bwd[k]) && p.pass != Pass::kForward;
+      pm::Q qs;
+      Mat3 P;
+      if (f && b && fuse(fwd[k], bwd[k], qs, P)) {
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) o.cov[3 * i + j] = P(i, j);
+      } else if (f) {
+        qs = pm::q4(fwd[k].q);
+      } else if (b) {
+        qs = pm::q4(bwd[k].q);
+        o.valid = bwd[k].valid & ~static_cast<uint32_t>(ATT_O_GYRO_BIAS);
+        o.status = (o.status & ~static_cast<uint32_t>(ATT_ST_UNINITIALIZED)) | ATT_ST_CONVERGING;
+        for (int i = 0; i < 9; ++i) o.cov[i] = bwd[k].cov[i];
+      }
+      have[k] = f || b;
+      q[k] = qs;
+    }
+    lead(p, samples, n, q, have, rate, out);
+  }
+
+ private:
+  // A pass's parameters: the output on the gyro's clock (the smoother applies gyro_delay itself).
+  static ::Params pass_params(const Params &p) {
+    ::Params r = p;
+    r.gyro_delay = 0.0;
+    return r;
+  }
+
+  static att_output blank() {
+    att_output o{};
+    o.hdr.type = ATT_T_OUTPUT;
+    o.hdr.size = sizeof(att_output);
+    return o;
+  }
+
+  // The field of sample k re-timed to t_k + d: interpolated between the magnetometer samples around it
+  // (t: the samples' times in s).
+  static bool retimed_mag(const sdk::Sample *s, const std::vector<double> &t, std::size_t k, double d, att_vec3 &out) {
+    const att_sample &r = *s[k].raw;
+    if (d == 0.0) {
+      out = r.mag;
+      return (r.valid & ATT_S_MAG) != 0;
+    }
+    const double tk = t[k] + d;
+    const auto it = std::upper_bound(t.begin(), t.end(), tk);
+    if (it == t.begin() || it == t.end()) return false;
+    const auto m = static_cast<std::size_t>(it - t.begin()) - 1;
+    const att_sample &a = *s[m].raw, &b = *s[m + 1].raw;
+    if (!(a.valid & ATT_S_MAG) || !(b.valid & ATT_S_MAG)) return false;
+    const double f = (tk - t[m]) / (t[m + 1] - t[m]);
+    out = {a.mag.x + f * (b.mag.x - a.mag.x), a.mag.y + f * (b.mag.y - a.mag.y), a.mag.z + f * (b.mag.z - a.mag.z)};
+    return true;
+  }
+
+  // Step 2: robust over the reversed samples, outputs back in forward order.
+  void backward(const Params &p, const sdk::Sample *s, std::size_t n, const att_output &last,
+                std::vector<att_output> &out) const {
+    ::Params bp = pass_params(p);
+    ::Params lp = bp;
+    lp.mag_delay_offset = p.back_offset;
+    const double d = p.align ? forward_.mag_latency(lp) : 0.0;
+    bp.mag_delay_auto = false;
+    bp.mag_delay = 0.0;
+    sdk::Init bi;
+    bi.world_frame = init_.world_frame;
+    bi.has_mag_ref = init_.has_mag_ref;
+    bi.mag_ref = init_.mag_ref;
+    bi.has_gravity = init_.has_gravity;
+    bi.gravity = init_.gravity;
+    if (p.bias_prior && (last.valid & ATT_O_GYRO_BIAS)) {
+      bi.has_gyro_bias = true;
+      bi.gyro_bias0 = {-last.gyro_bias.x, -last.gyro_bias.y, -last.gyro_bias.z};
+    } else {
+      bi.has_gyro_bias = init_.has_gyro_bias;
+      bi.gyro_bias0 = {-init_.gyro_bias0.x, -init_.gyro_bias0.y, -init_.gyro_bias0.z};
+    }
+    Robust back(ctx_);
+    back.initialize(bp, bi);
+    const int64_t t_sum = s[0].raw->t_ns + s[n - 1].raw->t_ns;
+    std::vector<double> t(n);
+    for (std::size_t k = 0; k < n; ++k) t[k] = static_cast<double>(s[k].raw->t_ns - s[0].raw->t_ns) * 1e-9;
+    std::vector<att_vec3> mag(n);
+    std::vector<bool> mag_ok(n);
+    for (std::size_t k = 0; k < n; ++k) mag_ok[k] = retimed_mag(s, t, k, d, mag[k]);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t k = n - 1 - j;
+      const att_sample &r = *s[k].raw, &g = *s[k + 1 < n ? k + 1 : k].raw;
+      att_sample x = r;
+      x.t_ns = t_sum - r.t_ns;
+      x.valid = (r.valid & ~static_cast<uint32_t>(ATT_S_GYRO | ATT_S_MAG)) | (g.valid & ATT_S_GYRO) |
+                (mag_ok[k] ? static_cast<uint32_t>(ATT_S_MAG) : 0u);
+      x.gyro = {-g.gyro.x, -g.gyro.y, -g.gyro.z};
+      x.mag = mag[k];
+      const double dt = j == 0 ? 0.0 : static_cast<double>(s[k + 1].raw->t_ns - r.t_ns) * 1e-9;
+      const sdk::Sample xs{&x, dt, j == 0, false};
+      out[k].t_ns = r.t_ns;
+      back.update(bp, xs, out[k]);
+    }
+  }
+
+  // Step 4: the fused attitude at t_k + gyro_delay.
+  static void lead(const Params &p, const sdk::Sample *s, std::size_t n, const std::vector<pm::Q> &q,
+                   const std::vector<bool> &have, const std::vector<pm::V3> &rate, att_output *out) {
+    const double d = p.gyro_delay;
+    std::size_t m = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      pm::Q r = q[k];
+      if (d > 0.0 && have[k]) {
+        const int64_t t = s[k].raw->t_ns + static_cast<int64_t>(std::llround(d * 1e9));
+        if (m < k) m = k;
+        while (m + 1 < n && s[m + 1].raw->t_ns <= t) ++m;
+        if (m + 1 < n && have[m] && have[m + 1]) {
+          const double f =
+              static_cast<double>(t - s[m].raw->t_ns) / static_cast<double>(s[m + 1].raw->t_ns - s[m].raw->t_ns);
+          r = between(q[m], q[m + 1], f);
+        } else {
+          r = pm::normalized(q[k] * pm::exp_rotvec(d * rate[k]));
+        }
+      }
+      out[k].q = pm::to_att(r);
+    }
+  }
+
+  sdk::CreateContext ctx_;
+  sdk::Init init_{};
+  Robust forward_;
+};
+
+}  // namespace
+
+ATTITUDE_PLUGIN_LIBRARY(RobustSmoother)

@@ -1,0 +1,206 @@
+// robust-smoother (plugins/smoother/robust_smoother.cpp) through the ABI and the host on synthetic recordings
+// with exactly known attitude: its forward pass is robust, it is symmetric in time, it is at least as good as
+// the forward filter, its outputs depend on later samples (and robust's do not), and the host gives it the
+// whole recording in one call and refuses it inside the magnetometer gate.
+#include <algorithm>
+#include <attitude/core/synthetic.hpp>
+#include <attitude/hosting/gate.hpp>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "support.hpp"
+
+using namespace attitude;
+using namespace attitude::test;
+
+namespace {
+
+// A hand-held-like motion: turns about all three axes, with rests, gyro bias and sensor noise.
+SyntheticSpec moving_spec() {
+  SyntheticSpec s;
+  s.q0 = from_euler_zyx(-0.6, 0.1, 0.2);
+  s.segments = {{3.0, {0, 0, 0}}, {4.0, {0.3, -0.2, 0.8}},  {3.0, {-0.5, 0.4, -0.2}}, {5.0, {0.1, 0.2, -0.9}},
+                {2.0, {0, 0, 0}}, {6.0, {0.6, 0.1, 0.4}},   {4.0, {-0.2, -0.6, 0.3}}, {5.0, {0.2, 0.3, 0.7}},
+                {3.0, {0, 0, 0}}, {5.0, {-0.4, 0.2, -0.6}}, {3.0, {0, 0, 0}}};
+  s.gyro_noise = 0.003;
+  s.accel_noise = 0.05;
+  s.mag_noise = 0.5;
+  s.gyro_bias = {0.004, -0.003, 0.006};
+  s.seed = 7;
+  return s;
+}
+
+// The recording run backwards: time t' = t_first + t_last - t, the gyro negated and moved by one sample
+// (the step from k to k+1 is undone by -w_{k+1}), accelerometer and field of sample k at k.
+Recording reversed(const Recording &r) {
+  Recording b = r;
+  const std::size_t n = r.samples.size();
+  const int64_t t_sum = r.samples.front().t_ns + r.samples.back().t_ns;
+  for (std::size_t j = 0; j < n; ++j) {
+    const std::size_t k = n - 1 - j;
+    const att_sample &g = r.samples[k + 1 < n ? k + 1 : k];
+    att_sample x = r.samples[k];
+    x.t_ns = t_sum - r.samples[k].t_ns;
+    x.gyro = {-g.gyro.x, -g.gyro.y, -g.gyro.z};
+    b.samples[j] = x;
+    b.truth[j] = r.truth[k];
+  }
+  return b;
+}
+
+std::vector<att_output> outputs_of(const std::string &id, const std::map<std::string, double> &p, const Recording &r) {
+  FilterInstance f = make_filter(id, p);
+  std::vector<att_output> out;
+  run_filter(f, r, nullptr, &out);
+  return out;
+}
+
+double mean_error(const std::vector<Quat> &est, const Recording &r) {
+  double s = 0;
+  for (std::size_t k = 0; k < est.size(); ++k) s += angle_deg(est[k], r.truth[k]);
+  return s / static_cast<double>(est.size());
+}
+
+std::vector<Quat> run(const std::string &id, const std::map<std::string, double> &p, const Recording &r) {
+  FilterInstance f = make_filter(id, p);
+  return run_filter(f, r);
+}
+
+Quat quat_of(const att_output &o) {
+  return Quat(o.q.w, o.q.x, o.q.y, o.q.z);
+}
+
+// The angle between two nearly equal attitudes, rad: 2 |a - b| (sign-aligned), accurate to rounding where
+// an acos of the dot product is not (its resolution is about 1e-8 rad).
+double small_angle(const Quat &a, const Quat &b) {
+  const double s = a.dot(b) < 0 ? -1.0 : 1.0;
+  return 2.0 * (a.coeffs() - s * b.coeffs()).norm();
+}
+
+}  // namespace
+
+// With the output of the forward pass alone and no lead, the smoother is robust (gyro_delay 0) bitwise: the
+// forward pass is robust's filter class, continued across calls, untouched by the smoother.
+TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoother]") {
+  const Recording r = synthesize(moving_spec());
+  const auto a = outputs_of("robust", {{"gyro_delay", 0.0}}, r);
+  const auto b = outputs_of("robust-smoother", {{"gyro_delay", 0.0}, {"smooth_output", 1.0}}, r);
+  REQUIRE(a.size() == b.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    differ += (a[k].q.w != b[k].q.w || a[k].q.x != b[k].q.x || a[k].q.y != b[k].q.y || a[k].q.z != b[k].q.z ||
+               a[k].cov[8] != b[k].cov[8] || a[k].gyro_bias.z != b[k].gyro_bias.z);
+  CHECK(differ == 0);
+}
+
+// The smoother of the reversed recording is the reversed smoother: both passes are the same filter, the
+// backward pass of one is the forward pass of the other, and the fusion is symmetric in its two inputs (the
+// mean about the midpoint). Exact up to rounding in the fusion (1e-12 rad), with the latencies zero (no
+// re-timing, no lead), no bias handed from one pass to the other and g given (else each pass takes it from
+// its first accelerometer sample, at its own end of the recording).
+TEST_CASE("robust-smoother is symmetric in time", "[robust][smoother]") {
+  const Recording r = synthesize(moving_spec());
+  const Recording b = reversed(r);
+  const std::map<std::string, double> p = {{"gyro_delay", 0.0},
+                                           {"mag_delay_auto", 0.0},
+                                           {"mag_delay", 0.0},
+                                           {"smooth_bias_prior", 0.0},
+                                           {"gravity", 9.80665}};
+  for (const double mode : {0.0, 1.0}) {  // 9-axis and 6-axis
+    std::map<std::string, double> pm = p;
+    pm["mode"] = mode;
+    const auto er = run("robust-smoother", pm, r), eb = run("robust-smoother", pm, b);
+    double worst = 0;
+    std::size_t where = 0;
+    const std::size_t n = er.size();
+    for (std::size_t k = 0; k < n; ++k)
+      if (small_angle(er[k], eb[n - 1 - k]) > worst) {
+        worst = small_angle(er[k], eb[n - 1 - k]);
+        where = k;
+      }
+    INFO("mode " << mode << ": largest difference " << worst << " rad, at sample " << where << " of " << n);
+    CHECK(worst < 1e-12);
+  }
+}
+
+// At least as good as the forward filter (robust at its defaults) on a moving recording, and better where
+// the forward filter loses: a field disturbance it only detects late is seen by the backward pass from
+// its other end.
+TEST_CASE("robust-smoother is at least as good as robust on synthetic recordings", "[robust][smoother]") {
+  SyntheticSpec spec = moving_spec();
+  const Recording clean = synthesize(spec);
+  spec.mag_disturbance = [](double t) {
+    const double ramp = std::min(1.0, (t - 14) / 4.0);  // on over 4 s, off at once
+    return (t >= 14 && t < 26) ? Vec3(20.0 * ramp, 0, -20.0 * ramp) : Vec3::Zero();
+  };
+  const Recording dist = synthesize(spec);
+  for (const Recording *r : {&clean, &dist}) {
+    const double f = mean_error(run("robust", {}, *r), *r);
+    const double s = mean_error(run("robust-smoother", {}, *r), *r);
+    INFO((r == &clean ? "clean" : "disturbed") << ": robust " << f << " deg, smoother " << s << " deg");
+    CHECK(s <= f);
+  }
+}
+
+// Non-causal: changing the last samples moves earlier outputs of the smoother, never of robust.
+TEST_CASE("robust-smoother's outputs depend on later samples, robust's do not", "[robust][smoother]") {
+  const Recording r = synthesize(moving_spec());
+  Recording c = r;
+  for (std::size_t k = c.samples.size() - 500; k < c.samples.size(); ++k) c.samples[k].gyro.z += 0.2;
+  const std::size_t at = r.samples.size() / 2;
+  for (const char *id : {"robust", "robust-smoother"}) {
+    const auto a = run(id, {}, r), b = run(id, {}, c);
+    const double moved = angle_deg(a[at], b[at]);
+    INFO(id << ": output " << at << " moved " << moved << " deg");
+    if (std::string(id) == "robust")
+      CHECK(moved == 0.0);
+    else
+      CHECK(moved > 1e-6);
+  }
+}
+
+// The host hands a non-causal filter the whole recording in one call whatever the block size, so the
+// outputs do not depend on it; update() (a batch of one, no later samples) gives another result; the
+// same input twice gives bitwise the same outputs.
+TEST_CASE("robust-smoother: the host runs it in one block; same input, same output", "[robust][smoother][host]") {
+  const Recording r = synthesize(moving_spec());
+  FilterInstance f = make_filter("robust-smoother");
+  REQUIRE((f.desc().capabilities & ATT_CAP_NON_CAUSAL) != 0);
+  auto run_with = [&](std::size_t block) {
+    f.initialize();
+    std::vector<att_output> out;
+    const auto st = f.run(r.samples, out, block);
+    REQUIRE(st.ok);
+    return out;
+  };
+  const auto whole = run_with(1u << 24), small = run_with(64), again = run_with(1u << 24);
+  std::size_t differ = 0, again_differ = 0;
+  for (std::size_t k = 0; k < whole.size(); ++k) {
+    differ += std::memcmp(&whole[k].q, &small[k].q, sizeof(att_quat)) != 0;
+    again_differ += std::memcmp(&whole[k].q, &again[k].q, sizeof(att_quat)) != 0;
+  }
+  CHECK(differ == 0);
+  CHECK(again_differ == 0);
+  f.initialize();
+  std::vector<att_output> one(r.samples.size(), make_output());
+  for (std::size_t k = 0; k < r.samples.size(); ++k) REQUIRE(f.update(r.samples[k], one[k]) >= 0);
+  double apart = 0;
+  for (std::size_t k = 0; k < whole.size(); ++k) apart = std::max(apart, angle_deg(quat_of(whole[k]), quat_of(one[k])));
+  CHECK(apart > 1e-3);
+}
+
+TEST_CASE("robust-smoother: the magnetometer gate refuses a non-causal filter, naming it", "[robust][smoother][host]") {
+  const Recording r = synthesize(moving_spec());
+  FilterInstance f = make_filter("robust-smoother");
+  f.initialize();
+  std::vector<att_output> out;
+  const auto st = run_gated(f, r.samples, out, GateOptions{});
+  CHECK_FALSE(st.ok);
+  CHECK(st.message ==
+        "robust-smoother: a non-causal filter (ATT_CAP_NON_CAUSAL) cannot run inside the magnetometer gate, which "
+        "feeds it one sample at a time; run it without the gate");
+}
