@@ -39,6 +39,9 @@ filters:
   - robust
   - vqf
   - mekf
+  # Offline (non-causal): robust forward and backward, fused (plugins/smoother/README.md). Scored apart from
+  # the causal filters, in broad-offline.csv; its goal is offline VQF's (baselines_dev.json), not VQF's.
+  - robust-smoother
 
 sinks:
   # Columns: total = the RMSE of the whole attitude error angle; heading = of its part about the vertical

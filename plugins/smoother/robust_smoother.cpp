@@ -1,6 +1,7 @@
-// robust-smoother (plugin robust_smoother): a forward-backward (two-filter) smoother built on robust (robust_filter.hpp), for analysing
-// recordings after the fact. Not causal (ATT_CAP_NON_CAUSAL): the output at a sample depends on the later
-// samples of the same update_batch() call; the host hands it the whole recording in one call.
+// robust-smoother (plugin robust_smoother): a forward-backward (two-filter) smoother built on robust
+// (plugins/robust/robust_filter.hpp), for analysing recordings after the fact. Not causal
+// (ATT_CAP_NON_CAUSAL): the output at a sample depends on the later samples of the same update_batch()
+// call; the host hands it the whole recording in one call.
 //
 // One update_batch() call:
 //   1. Forward: robust over the samples, continuing from the previous call's state (update() is a batch of
@@ -11,10 +12,11 @@
 //      lags the gyro by d in forward time leads it in reverse, which robust's history cannot compensate: the
 //      backward pass sees each field re-timed, m(t_k + d) interpolated, with its latency compensation off;
 //      d is the forward pass's latency estimate at the end of the call (mag_latency.hpp, the estimate over
-//      the whole recording), plus mag_delay_offset, as the forward pass uses it (smooth_align; off: the field
-//      as measured, latency 0). The backward pass starts from the data (TRIAD) with the forward pass's last
-//      gyro bias, negated (smooth_bias_prior).
-//   3. Fusion per sample (two-filter smoother, [FP69], [MC14] §6.4 for the multiplicative error): with
+//      the whole recording), plus smooth_mag_offset (+12 ms: robust's mag_delay_offset mirrored in time;
+//      smooth_align off: the field as measured, latency 0). The backward pass starts where the forward pass
+//      ended: at its last attitude and covariance (smooth_attitude_prior; off: TRIAD on its first sample), with
+//      its last gyro bias negated (smooth_bias_prior) and its learnt field references (smooth_ref_prior).
+//   3. Fusion per sample (two-filter smoother, [FP69]; the multiplicative error as [MC14]): with
 //      q_b = exp(δ) ⊗ q_f (δ a world-frame rotation vector) and the attitude-error covariances P_f, P_b of the
 //      two outputs, the information-weighted mean about the midpoint q_m = exp(δ/2) ⊗ q_f:
 //          x = (P_f − P_b)(P_f + P_b)⁻¹ δ/2,   q = exp(x) ⊗ q_m,   P = P_f (P_f + P_b)⁻¹ P_b.
@@ -49,6 +51,8 @@ struct SmootherParams : ::Params {
   bool align;          // the backward pass sees the field re-timed by the forward's latency estimate
   double back_offset;  // s: added to the forward's latency estimate for the backward pass's re-timing
   bool bias_prior;     // the backward pass starts with the forward's last gyro bias (negated)
+  bool ref_prior;      // ... with the forward's learnt field references
+  bool attitude_prior;  // ... at the forward's last attitude and covariance
 };
 
 // One of robust's parameters as the smoother's (the same id, key, range and default).
@@ -122,16 +126,28 @@ class RobustSmoother {
   static sdk::ParamTable<Params> param_table() {
     std::vector<ParamBinding<Params>> v;
     const sdk::ParamTable<::Params> robust = Robust::param_table();
-    for (const auto &b : robust.specs()) v.push_back(lifted(b));
+    for (const auto &b : robust.specs()) {
+      v.push_back(lifted(b));
+      // The output lead: robust's 7.5 ms is the largest lead its extrapolation affords on BROAD; the smoother
+      // interpolates, and its lead is chosen by cross-validation (README.md): 4 ms, BROAD's gyro latency.
+      if (b.key == "gyro_delay") v.back().defaults = {0.004};
+    }
     v.push_back(sdk::boolean<Params>(100, "smooth_align", &Params::align, true,
                                      "the backward pass sees the field re-timed by the forward pass's magnetometer "
                                      "latency estimate at the end of the batch (off: as measured, latency 0)"));
-    v.push_back(sdk::real<Params>(103, "smooth_mag_offset", &Params::back_offset, -0.012, -0.1, 0.1, "s",
+    v.push_back(sdk::real<Params>(103, "smooth_mag_offset", &Params::back_offset, 0.012, -0.1, 0.1, "s",
                                   "added to the forward pass's magnetometer latency estimate for the backward "
                                   "pass's re-timing (the result clamped to [0, 0.2] s)"));
     v.push_back(sdk::boolean<Params>(101, "smooth_bias_prior", &Params::bias_prior, true,
                                      "the backward pass starts with the forward pass's last gyro bias (negated: "
                                      "the reversed gyro is -w); off: with initialize()'s"));
+    v.push_back(
+        sdk::boolean<Params>(104, "smooth_ref_prior", &Params::ref_prior, true,
+                             "the backward pass starts with the field references (norm, dip; and the clean "
+                             "field's) the forward pass learnt over the batch; off: learnt from its own start"));
+    v.push_back(sdk::boolean<Params>(105, "smooth_attitude_prior", &Params::attitude_prior, true,
+                                     "the backward pass starts at the forward pass's last attitude and its covariance; "
+                                     "off: from its first sample (TRIAD)"));
     v.push_back(sdk::enumeration<Params, Pass>(102, "smooth_output", &Params::pass, Pass::kFused,
                                                {"fused", "forward", "backward"},
                                                "what is output: the fused estimate, or one pass alone (for "
@@ -235,6 +251,14 @@ class RobustSmoother {
     bi.mag_ref = init_.mag_ref;
     bi.has_gravity = init_.has_gravity;
     bi.gravity = init_.gravity;
+    if (p.attitude_prior && has_attitude(last)) {  // from the forward pass's end, not from one sample
+      bi.has_attitude = true;
+      bi.q0 = last.q;
+      if (last.valid & ATT_O_COVARIANCE) {
+        bi.has_covariance = true;
+        for (int i = 0; i < 9; ++i) bi.cov0[static_cast<std::size_t>(i)] = last.cov[i];
+      }
+    }
     if (p.bias_prior && (last.valid & ATT_O_GYRO_BIAS)) {
       bi.has_gyro_bias = true;
       bi.gyro_bias0 = {-last.gyro_bias.x, -last.gyro_bias.y, -last.gyro_bias.z};
@@ -244,6 +268,22 @@ class RobustSmoother {
     }
     Robust back(ctx_);
     back.initialize(bp, bi);
+    if (p.ref_prior) {  // the field references the forward pass learnt, from its end of the recording
+      const auto &f = forward_.state;
+      auto &b = back.state;
+      if (f.has_ref) {
+        b.ref_norm = f.ref_norm;
+        b.ref_dip = f.ref_dip;
+        b.ref_n = f.ref_n;
+        b.has_ref = true;
+      }
+      if (f.has_clean) {
+        b.clean_norm = f.clean_norm;
+        b.clean_dip = f.clean_dip;
+        b.clean_n = f.clean_n;
+        b.has_clean = true;
+      }
+    }
     const int64_t t_sum = s[0].raw->t_ns + s[n - 1].raw->t_ns;
     std::vector<double> t(n);
     for (std::size_t k = 0; k < n; ++k) t[k] = static_cast<double>(s[k].raw->t_ns - s[0].raw->t_ns) * 1e-9;

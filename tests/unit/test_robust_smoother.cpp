@@ -2,13 +2,19 @@
 // with exactly known attitude: its forward pass is robust, it is symmetric in time, it is at least as good as
 // the forward filter, its outputs depend on later samples (and robust's do not), and the host gives it the
 // whole recording in one call and refuses it inside the magnetometer gate.
+#include <unistd.h>
+
 #include <algorithm>
 #include <attitude/core/synthetic.hpp>
 #include <attitude/hosting/gate.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -100,16 +106,14 @@ TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoo
 // The smoother of the reversed recording is the reversed smoother: both passes are the same filter, the
 // backward pass of one is the forward pass of the other, and the fusion is symmetric in its two inputs (the
 // mean about the midpoint). Exact up to rounding in the fusion (1e-12 rad), with the latencies zero (no
-// re-timing, no lead), no bias handed from one pass to the other and g given (else each pass takes it from
-// its first accelerometer sample, at its own end of the recording).
+// re-timing, no lead), nothing handed from one pass to the other (bias, field references, attitude) and g given (else
+// each pass takes it from its first accelerometer sample, at its own end of the recording).
 TEST_CASE("robust-smoother is symmetric in time", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
   const Recording b = reversed(r);
-  const std::map<std::string, double> p = {{"gyro_delay", 0.0},
-                                           {"mag_delay_auto", 0.0},
-                                           {"mag_delay", 0.0},
-                                           {"smooth_bias_prior", 0.0},
-                                           {"gravity", 9.80665}};
+  const std::map<std::string, double> p = {
+      {"gyro_delay", 0.0},       {"mag_delay_auto", 0.0},        {"mag_delay", 0.0},  {"smooth_bias_prior", 0.0},
+      {"smooth_ref_prior", 0.0}, {"smooth_attitude_prior", 0.0}, {"gravity", 9.80665}};
   for (const double mode : {0.0, 1.0}) {  // 9-axis and 6-axis
     std::map<std::string, double> pm = p;
     pm["mode"] = mode;
@@ -127,22 +131,24 @@ TEST_CASE("robust-smoother is symmetric in time", "[robust][smoother]") {
   }
 }
 
-// At least as good as the forward filter (robust at its defaults) on a moving recording, and better where
-// the forward filter loses: a field disturbance it only detects late is seen by the backward pass from
-// its other end.
+// Better than the forward filter (robust at its defaults) on a moving recording, clean and with a field
+// disturbance that sets in slowly (the norm gate sees it late) and ends at once (the backward pass sees it
+// at once). Measured: 0.319 -> 0.224 deg clean, 0.306 -> 0.220 deg disturbed. (A disturbance that stays
+// steady longer than mag_new_time is taken as a new field by both passes, and the smoother is no better:
+// README.md.)
 TEST_CASE("robust-smoother is at least as good as robust on synthetic recordings", "[robust][smoother]") {
   SyntheticSpec spec = moving_spec();
   const Recording clean = synthesize(spec);
   spec.mag_disturbance = [](double t) {
-    const double ramp = std::min(1.0, (t - 14) / 4.0);  // on over 4 s, off at once
-    return (t >= 14 && t < 26) ? Vec3(20.0 * ramp, 0, -20.0 * ramp) : Vec3::Zero();
+    const double ramp = std::min(1.0, (t - 14) / 4.0);  // on over 4 s, off at once 4 s later
+    return (t >= 14 && t < 22) ? Vec3(20.0 * ramp, 0, -20.0 * ramp) : Vec3::Zero();
   };
   const Recording dist = synthesize(spec);
   for (const Recording *r : {&clean, &dist}) {
     const double f = mean_error(run("robust", {}, *r), *r);
     const double s = mean_error(run("robust-smoother", {}, *r), *r);
     INFO((r == &clean ? "clean" : "disturbed") << ": robust " << f << " deg, smoother " << s << " deg");
-    CHECK(s <= f);
+    CHECK(s <= 0.8 * f);
   }
 }
 
@@ -203,4 +209,46 @@ TEST_CASE("robust-smoother: the magnetometer gate refuses a non-causal filter, n
   CHECK(st.message ==
         "robust-smoother: a non-causal filter (ATT_CAP_NON_CAUSAL) cannot run inside the magnetometer gate, which "
         "feeds it one sample at a time; run it without the gate");
+}
+
+// The metrics sink scores a non-causal filter apart: robust in <out>.csv, robust-smoother only in
+// <out>-offline.csv, with the same scores as the run's jobs; a graph without one writes no -offline table.
+TEST_CASE("robust-smoother: the metrics sink writes it to its own -offline table", "[robust][smoother][sink]") {
+  const std::string trial = source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+  auto read = [](const std::string &path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const RunSummary s = run_graph_text(
+      "smoother-offline", "experiment: offline\ninputs: [{type: broad, paths: [\"" + trial +
+                              "\"]}]\nfilters: [robust, robust-smoother]\nsinks:\n  - {type: metrics, out: t.csv}\n");
+  REQUIRE(s.problems.empty());
+  REQUIRE(s.jobs.size() == 2);
+  // run_graph_text's output folder (temp_dir would empty it).
+  auto out_of = [](const std::string &name) {
+    return (std::filesystem::temp_directory_path() / ("attitude-test-" + std::to_string(::getpid()) + "-" + name) /
+            "out")
+        .string();
+  };
+  const std::string dir = out_of("smoother-offline") + "/";
+  const std::string causal = read(dir + "t.csv"), offline = read(dir + "t-offline.csv");
+  CHECK(causal.find("robust,") != std::string::npos);
+  CHECK(causal.find("robust-smoother") == std::string::npos);
+  CHECK(offline.find("robust-smoother,") != std::string::npos);
+  CHECK(offline.find("\nrobust,") == std::string::npos);
+  for (const JobResult &j : s.jobs) {
+    char total[32];
+    std::snprintf(total, sizeof total, "%.3f", j.scores.total_rmse);
+    INFO(j.filter_label << " total " << total);
+    CHECK((j.filter_label == "robust" ? causal : offline).find(total) != std::string::npos);
+  }
+  const RunSummary c =
+      run_graph_text("smoother-causal-only", "experiment: causal\ninputs: [{type: broad, paths: [\"" + trial +
+                                                 "\"]}]\nfilters: [robust]\nsinks:\n  - "
+                                                 "{type: metrics, out: t.csv}\n");
+  REQUIRE(c.problems.empty());
+  CHECK(std::filesystem::exists(out_of("smoother-causal-only") + "/t.csv"));
+  CHECK_FALSE(std::filesystem::exists(out_of("smoother-causal-only") + "/t-offline.csv"));
 }

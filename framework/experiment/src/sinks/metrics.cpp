@@ -275,10 +275,10 @@ void emit_part(const MetricsSink &sink, const RunSummary &part, bool offline, Ru
   if (offline) t.title += "; non-causal filters (smoothers), apart from the causal ones";
   emit_table(t, sink.out, sink.print, suffix, end);
   if (!sink.select.by.empty()) {
-    // The cross-validated selection (attitude/experiment/selection.hpp), from the jobs' scores.
+    // The cross-validated selection (attitude/experiment/selection.hpp), from the jobs' scores (a filter
+    // without jobs in this part has no row).
     std::vector<std::string> names;
-    for (std::size_t fi = 0; fi < end.graph.filters.size(); ++fi)
-      if (non_causal(end.graph, fi) == offline) names.push_back(end.graph.filters[fi].name);
+    for (const auto &fs : end.graph.filters) names.push_back(fs.name);
     try {
       const auto sel = cross_validate(part, names, sink.select);
       emit_table(selection_table(end.graph.experiment, sel, sink.select), sink.out, sink.print, suffix + "-selection",
