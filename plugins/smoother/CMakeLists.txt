@@ -1,1 +1,1 @@
-attitude_add_plugin(robust_smoother SOURCES robust_smoother.cpp LINK Eigen3::Eigen attitude_error_state_core)
+attitude_add_plugin(smoother SOURCES robust_smoother.cpp LINK Eigen3::Eigen attitude_error_state_core)

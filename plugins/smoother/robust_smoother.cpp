@@ -1,4 +1,4 @@
-// robust-smoother (plugin robust_smoother): a forward-backward (two-filter) smoother built on robust
+// robust-smoother (plugin file smoother.so): a forward-backward (two-filter) smoother built on robust
 // (plugins/robust/robust_filter.hpp), for analysing recordings after the fact. Not causal
 // (ATT_CAP_NON_CAUSAL): the output at a sample depends on the later samples of the same update_batch()
 // call; the host hands it the whole recording in one call.

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <attitude/core/synthetic.hpp>
+#include <attitude/experiment/builtin_kinds.hpp>
 #include <attitude/hosting/gate.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -251,4 +252,11 @@ TEST_CASE("robust-smoother: the metrics sink writes it to its own -offline table
   REQUIRE(c.problems.empty());
   CHECK(std::filesystem::exists(out_of("smoother-causal-only") + "/t.csv"));
   CHECK_FALSE(std::filesystem::exists(out_of("smoother-causal-only") + "/t-offline.csv"));
+  // A run removes every table a metrics sink may write before its jobs start, the offline ones too.
+  MetricsSink sink;
+  sink.out = "t.csv";
+  const std::vector<std::string> files = sink.end_files();
+  for (const char *f : {"t.csv", "t-offline.csv", "t-offline.md", "t-offline-sweep.json", "t-offline-selection.csv",
+                        "t-offline-cv.md"})
+    CHECK(std::find(files.begin(), files.end(), f) != files.end());
 }

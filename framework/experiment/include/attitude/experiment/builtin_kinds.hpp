@@ -39,7 +39,7 @@ struct MetricsSink : Sink {
   SelectionRule select;
   bool wants_offset_removed() const override { return remove_offset; }
   std::vector<std::pair<std::string, std::string>> output_paths() const override { return {{"out", out}}; }
-  std::vector<std::string> end_files() const override;  // <out>, -sweep, -selection, -cv and their -offline* (.csv, .md, .json)
+  std::vector<std::string> end_files() const override;  // <out>, -sweep, -selection, -cv, and -offline* of each
   void finish(RunEnd &end) const override;
 };
 
