@@ -256,7 +256,7 @@ TEST_CASE("robust-smoother: the metrics sink writes it to its own -offline table
   MetricsSink sink;
   sink.out = "t.csv";
   const std::vector<std::string> files = sink.end_files();
-  for (const char *f : {"t.csv", "t-offline.csv", "t-offline.md", "t-offline-sweep.json", "t-offline-selection.csv",
-                        "t-offline-cv.md"})
+  for (const char *f :
+       {"t.csv", "t-offline.csv", "t-offline.md", "t-offline-sweep.json", "t-offline-selection.csv", "t-offline-cv.md"})
     CHECK(std::find(files.begin(), files.end(), f) != files.end());
 }
