@@ -102,7 +102,9 @@ elseif(STEP STREQUAL "plugins")
   file(REMOVE_RECURSE ${moved})
   file(COPY ${PREFIX}/ DESTINATION ${moved})
   foreach(root ${PREFIX} ${moved})
-    execute_process(COMMAND ${CLEAN_ENV} ${root}/${BINDIR}/attitude plugins RESULT_VARIABLE rc OUTPUT_VARIABLE out
+    # COLUMNS: wide enough that no file path is wrapped, however deep the prefix lies.
+    execute_process(COMMAND ${CLEAN_ENV} COLUMNS=100000 ${root}/${BINDIR}/attitude plugins RESULT_VARIABLE rc
+                    OUTPUT_VARIABLE out
                     ERROR_VARIABLE err WORKING_DIRECTORY ${WORK})
     if(NOT rc EQUAL 0 OR NOT err STREQUAL "")
       message(FATAL_ERROR "${root}/${BINDIR}/attitude plugins: status ${rc}\n${out}\n${err}")
