@@ -212,6 +212,16 @@ TEST_CASE("robust-smoother: the magnetometer gate refuses a non-causal filter, n
         "feeds it one sample at a time; run it without the gate");
 }
 
+// ... and so does the graph, before anything runs.
+TEST_CASE("robust-smoother: a graph putting it inside the gate is refused at the gate's line", "[robust][smoother][graph]") {
+  const auto problems = test::graph_problems(
+      "experiment: t\ninputs: [{type: broad, paths: [a.mat]}]\nfilters:\n  - plugin: robust-smoother\n"
+      "    gate: {threshold_uT: 15}\n");
+  REQUIRE(problems.size() == 1);
+  CHECK(problems[0] == "g.yaml:5:11: filters[0].gate: filter 'robust-smoother' is non-causal (ATT_CAP_NON_CAUSAL): the "
+                       "gate feeds it one sample at a time; run it without the gate");
+}
+
 // The metrics sink scores a non-causal filter apart: robust in <out>.csv, robust-smoother only in
 // <out>-offline.csv, with the same scores as the run's jobs; a graph without one writes no -offline table.
 TEST_CASE("robust-smoother: the metrics sink writes it to its own -offline table", "[robust][smoother][sink]") {

@@ -501,6 +501,10 @@ void resolve_graph(Graph &g, const PluginRegistry &registry) {
     const att_filter_desc &d = *e->desc;
     if (f.frame == ATT_FRAME_NED && !(d.capabilities & ATT_CAP_FRAME_NED))
       problems.push_back(f.pos.str() + ": " + where + ".frame: filter '" + d.id + "' supports ENU only");
+    if (f.gated && (d.capabilities & ATT_CAP_NON_CAUSAL))
+      problems.push_back(f.gate.pos.str() + ": " + where + ".gate: filter '" + d.id +
+                         "' is non-causal (ATT_CAP_NON_CAUSAL): the gate feeds it one sample at a time; run it "
+                         "without the gate");
     std::set<std::string> seen;
     for (auto &ps : f.params) {
       const std::string pw = where + ".params." + ps.key;
