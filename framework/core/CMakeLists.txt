@@ -4,6 +4,7 @@
 # a header of an area it does not link is not on its include path).
 add_library(attitude_core STATIC
   src/edit_distance.cpp
+  src/json.cpp
   src/metrics.cpp
   src/number_text.cpp
   src/path_nocase.cpp
@@ -15,4 +16,4 @@ add_library(attitude_core STATIC
 )
 target_include_directories(attitude_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(attitude_core PUBLIC attitude_abi Eigen3::Eigen PRIVATE attitude_warnings )
+target_link_libraries(attitude_core PUBLIC attitude_abi Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE attitude_warnings )

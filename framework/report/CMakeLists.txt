@@ -12,4 +12,4 @@ add_library(attitude_report STATIC
 )
 target_include_directories(attitude_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(attitude_report PUBLIC attitude_experiment PRIVATE attitude_warnings yaml-cpp)
+target_link_libraries(attitude_report PUBLIC attitude_experiment PRIVATE attitude_warnings)

@@ -1,7 +1,6 @@
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <attitude/core/error.hpp>
+#include <attitude/core/json.hpp>
 #include <attitude/core/sha256.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/provenance.hpp>
@@ -54,17 +53,6 @@ std::vector<std::pair<std::string, std::string>> resolved(const att_filter_desc 
 
 std::string quote(const std::string &s) {
   return json_quote(s);
-}
-
-// A parameter key read back: what filters_json writes must read back (as results.cpp's map keys).
-std::string param_key(const YAML::Node &k, const std::string &where) {
-  std::string s = k.as<std::string>();
-  if (s.size() > 256)
-    throw Error(where + ": a parameter key of " + std::to_string(s.size()) + " bytes, at most 256 expected");
-  for (const unsigned char c : s)
-    if (c < 0x20 || c == 0x7f)
-      throw Error(where + ": a parameter key holding a control character, printable text expected");
-  return s;
 }
 
 }  // namespace
@@ -177,24 +165,27 @@ std::string filters_json(const std::vector<FilterProvenance> &filters) {
   return o + (filters.empty() ? "]" : "\n  ]");
 }
 
-std::vector<FilterProvenance> filters_from(const YAML::Node &n, const std::string &where) {
+std::vector<FilterProvenance> filters_from(const Json &n, const std::string &where) {
   std::vector<FilterProvenance> out;
-  if (!n) return out;
-  if (!n.IsSequence()) throw Error(where + ": filters: a list expected");
-  for (const auto &f : n) {
+  if (!n.is_array()) throw Error(where + ": filters: a list expected");
+  for (const Json &f : n) {
+    const std::string at = where + ": filter " + std::to_string(out.size());
     FilterProvenance p;
-    p.name = f["name"].as<std::string>();
-    p.plugin = f["plugin"].as<std::string>();
-    p.version = f["version"].as<std::string>();
-    p.file = f["file"].as<std::string>();
-    if (f["sha256"]) p.sha256 = f["sha256"].as<std::string>();
-    p.frame = f["frame"].as<std::string>();
-    p.gated = f["gated"].as<bool>();
-    for (const auto &set : f["param_sets"]) {
-      if (!set.IsMap()) throw Error(where + ": filter '" + p.name + "': param_sets: a mapping per set expected");
+    p.name = json_string(f, "name", at);
+    p.plugin = json_string(f, "plugin", at);
+    p.version = json_string(f, "version", at);
+    p.file = json_string(f, "file", at);
+    if (json_optional(f, "sha256")) p.sha256 = json_string(f, "sha256", at);
+    p.frame = json_string(f, "frame", at);
+    p.gated = json_bool(f, "gated", at);
+    for (const Json &set : json_array(f, "param_sets", at)) {
+      if (!set.is_object()) throw Error(where + ": filter '" + p.name + "': param_sets: a mapping per set expected");
       std::vector<std::pair<std::string, std::string>> kv;
-      for (const auto &e : set)
-        kv.emplace_back(param_key(e.first, where + ": filter '" + p.name + "'"), e.second.as<std::string>());
+      for (const auto &[k, v] : set.items()) {
+        if (!v.is_string())
+          throw Error(where + ": filter '" + p.name + "': param_sets: '" + k + "': a string expected");
+        kv.emplace_back(k, v.get<std::string>());
+      }
       p.param_sets.push_back(std::move(kv));
     }
     out.push_back(std::move(p));

@@ -1,7 +1,6 @@
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <attitude/core/error.hpp>
+#include <attitude/core/json.hpp>
 #include <attitude/core/number_text.hpp>
 #include <attitude/core/sha256.hpp>
 #include <attitude/experiment/graph.hpp>
@@ -34,7 +33,6 @@ const std::vector<std::pair<const char *, double Scores::*>> &score_fields() {
 }
 
 // Scores over no sample (nothing to score, or not computed) are null, not 0: a script must not read them as
-// perfect.
 // perfect; `why_none` then says why (as "not_scored").
 std::string scores_json(const Scores &s, const char *why_none) {
   std::string o = "{\"n\": " + std::to_string(s.n);
@@ -51,13 +49,10 @@ const char *why_not_scored(const JobResult &j, bool offset_removed) {
   return "no scored sample has both an estimate and finite ground truth";
 }
 
-Scores scores_from(const YAML::Node &n) {
+Scores scores_from(const Json &n, const std::string &where) {
   Scores s;
-  s.n = n["n"].as<std::size_t>();
-  for (const auto &[id, field] : score_fields()) {
-    const YAML::Node v = n[id];
-    s.*field = (!v || v.IsNull()) ? std::numeric_limits<double>::quiet_NaN() : v.as<double>();
-  }
+  s.n = json_uint(n, "n", where);
+  for (const auto &[id, field] : score_fields()) s.*field = json_number_or_nan(n, id, where);
   return s;
 }
 
@@ -80,59 +75,60 @@ std::string job_json(const JobResult &j, const std::vector<std::string> *files) 
   return o.str() + "}";
 }
 
-// A map key read back from a run file: at most 256 bytes, no control characters. What run_to_json writes
-// must read back, and a YAML flow mapping's implicit key is limited to 1024 characters (a fuzzed key of 256
-// NUL bytes, escaped as \u0000 on the way out, did not read back).
-std::string map_key(const YAML::Node &k, const std::string &where) {
-  std::string s = k.as<std::string>();
-  if (s.size() > 256) throw Error(where + ": a key of " + std::to_string(s.size()) + " bytes, at most 256 expected");
-  for (const unsigned char c : s)
-    if (c < 0x20 || c == 0x7f) throw Error(where + ": a key holding a control character, printable text expected");
-  return s;
+// A {"key": "text", ...} object as pairs, in its order.
+std::vector<std::pair<std::string, std::string>> string_pairs(const Json &o, const char *key,
+                                                              const std::string &where) {
+  const Json &m = json_field(o, key, where);
+  if (!m.is_object()) throw Error(where + ": field '" + key + "': an object expected, not " + m.type_name());
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto &[k, v] : m.items()) {
+    if (!v.is_string())
+      throw Error(where + ": field '" + key + "': '" + k + "': a string expected, not " + v.type_name());
+    out.emplace_back(k, v.get<std::string>());
+  }
+  return out;
 }
 
-JobResult job_from(const YAML::Node &j) {
+JobResult job_from(const Json &j, const std::string &where_in) {
   JobResult x;
-  x.index = j["index"].as<std::size_t>();
-  x.filter_label = j["filter"].as<std::string>();
-  x.filter_index = j["filter_index"].as<std::size_t>();
-  x.param_set = j["param_set"].as<std::size_t>();
-  for (const auto &kv : j["params"])
-    x.param_labels.emplace_back(map_key(kv.first, "job " + std::to_string(x.index) + ": params"), kv.second.as<std::string>());
-  x.recording = j["recording"].as<std::string>();
-  x.recording_index = j["recording_index"].as<std::size_t>();
-  x.ok = j["ok"].as<bool>();
-  x.error = j["error"].as<std::string>();
-  x.seconds = j["seconds"].IsNull() ? 0.0 : j["seconds"].as<double>();
-  x.samples = j["samples"].as<std::size_t>();
-  x.scores = scores_from(j["scores"]);
-  x.scores_offset_removed = scores_from(j["scores_offset_removed"]);
+  x.index = json_uint(j, "index", where_in);
+  const std::string where = where_in + " " + std::to_string(x.index);
+  x.filter_label = json_string(j, "filter", where);
+  x.filter_index = json_uint(j, "filter_index", where);
+  x.param_set = json_uint(j, "param_set", where);
+  x.param_labels = string_pairs(j, "params", where);
+  x.recording = json_string(j, "recording", where);
+  x.recording_index = json_uint(j, "recording_index", where);
+  x.ok = json_bool(j, "ok", where);
+  x.error = json_string(j, "error", where);
+  const double seconds = json_number_or_nan(j, "seconds", where);
+  x.seconds = std::isnan(seconds) ? 0.0 : seconds;
+  x.samples = json_uint(j, "samples", where);
+  x.scores = scores_from(json_field(j, "scores", where), where + ": scores");
+  x.scores_offset_removed =
+      scores_from(json_field(j, "scores_offset_removed", where), where + ": scores_offset_removed");
+  return x;
+}
+
+RecordingSummary recording_from(const Json &r, std::size_t k) {
+  const std::string where = "recording " + std::to_string(k);
+  RecordingSummary x;
+  x.name = json_string(r, "name", where);
+  x.input = json_string(r, "input", where);
+  x.ok = json_bool(r, "ok", where);
+  x.error = json_string(r, "error", where);
+  if (json_optional(r, "files"))
+    for (const Json &f : json_array(r, "files", where))
+      x.files.push_back({json_string(f, "path", where + ": files"), json_uint(f, "bytes", where + ": files")});
+  for (auto &[key, v] : string_pairs(r, "info", where)) x.info[key] = v;
+  const Json &st = json_field(r, "stats", where);
+  x.stats.n = json_uint(st, "n", where + ": stats");
+  for (const auto &stat : recording_stat_catalog())
+    x.stats.*(stat.field) = json_number_or_nan(st, stat.id, where + ": stats");
   return x;
 }
 
 }  // namespace
-
-std::string json_quote(const std::string &in) {
-  std::string o = "\"";
-  for (unsigned char c : in) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\r': o += "\\r"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += static_cast<char>(c);
-        }
-    }
-  }
-  return o + "\"";
-}
 
 std::string graph_hash(const Graph &g) { return text_hash(g.text); }
 
@@ -193,73 +189,55 @@ std::string run_to_json(const RunSummary &s) {
 }
 
 RunSummary read_run_json(const std::string &path) {
-  YAML::Node n;
+  const Json n = read_json_file(path);
+  const Json *format = json_optional(n, "format");
+  if (!format || *format != "attitude-run/1")
+    throw Error(path + ": not an attitude run file (format attitude-run/1 expected)");
+  RunSummary s;
   try {
-    n = YAML::LoadFile(path);
-  } catch (const YAML::BadFile &) {
-    throw Error(path + ": cannot read");
-  } catch (const YAML::Exception &e) {
-    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": not valid JSON: " + e.msg);
-  }
-  try {
-    if (!n.IsMap() || !n["format"] || n["format"].as<std::string>() != "attitude-run/1")
-      throw Error(path + ": not an attitude run file (format attitude-run/1 expected)");
-    RunSummary s;
-    s.experiment = n["experiment"].as<std::string>();
-    s.graph_path = n["graph"].as<std::string>();
-    s.graph_hash = n["graph_hash"].as<std::string>();
+    const std::string top = "run";
+    s.experiment = json_string(n, "experiment", top);
+    s.graph_path = json_string(n, "graph", top);
+    s.graph_hash = json_string(n, "graph_hash", top);
     // Provenance (absent from run files written before it was recorded).
-    if (n["attitude_version"]) s.attitude_version = n["attitude_version"].as<std::string>();
-    if (n["attitude_revision"]) s.attitude_revision = n["attitude_revision"].as<std::string>();
-    if (n["graph_text"]) s.graph_text = n["graph_text"].as<std::string>();
-    s.filters = filters_from(n["filters"], path);
-    s.shard = n["shard"].as<std::size_t>();
-    s.shards = n["shards"].as<std::size_t>();
-    s.jobs_total = n["jobs_total"].as<std::size_t>();
-    for (const auto &r : n["recordings"]) {
-      RecordingSummary x;
-      x.name = r["name"].as<std::string>();
-      x.input = r["input"].as<std::string>();
-      x.ok = r["ok"].as<bool>();
-      x.error = r["error"].as<std::string>();
-      for (const auto &f : r["files"]) x.files.push_back({f["path"].as<std::string>(), f["bytes"].as<uint64_t>()});
-      for (const auto &kv : r["info"])
-        x.info[map_key(kv.first, path + ": recording '" + x.name + "': info")] = kv.second.as<std::string>();
-      x.stats.n = r["stats"]["n"].as<std::size_t>();
-      for (const auto &st : recording_stat_catalog()) {
-        const YAML::Node v = r["stats"][st.id];
-        x.stats.*(st.field) = (!v || v.IsNull()) ? std::numeric_limits<double>::quiet_NaN() : v.as<double>();
-      }
-      s.recordings.push_back(x);
+    if (json_optional(n, "attitude_version")) s.attitude_version = json_string(n, "attitude_version", top);
+    if (json_optional(n, "attitude_revision")) s.attitude_revision = json_string(n, "attitude_revision", top);
+    if (json_optional(n, "graph_text")) s.graph_text = json_string(n, "graph_text", top);
+    if (const Json *f = json_optional(n, "filters")) s.filters = filters_from(*f, top);
+    s.shard = json_uint(n, "shard", top);
+    s.shards = json_uint(n, "shards", top);
+    s.jobs_total = json_uint(n, "jobs_total", top);
+    for (const Json &r : json_array(n, "recordings", top))
+      s.recordings.push_back(recording_from(r, s.recordings.size()));
+    for (const Json &j : json_array(n, "jobs", top)) s.jobs.push_back(job_from(j, "job"));
+    for (const Json &p : json_array(n, "problems", top)) {
+      if (!p.is_string()) throw Error("problems: a string expected, not " + std::string(p.type_name()));
+      s.problems.push_back(p.get<std::string>());
     }
-    for (const auto &j : n["jobs"]) {
-      JobResult x;
-      try {
-        x = job_from(j);
-      } catch (const Error &e) {
-        throw Error(path + ": " + e.what());
-      }
-      if (x.recording_index >= s.recordings.size()) throw Error(path + ": job " + std::to_string(x.index) + ": unknown recording");
-      s.jobs.push_back(x);
-    }
-    for (const auto &p : n["problems"]) s.problems.push_back(p.as<std::string>());
-    s.interrupted = n["interrupted"] && n["interrupted"].as<bool>();
-    return s;
-  } catch (const YAML::Exception &e) {
-    throw Error(path + ": malformed run file: " + e.msg);
+    s.interrupted = json_optional(n, "interrupted") && json_bool(n, "interrupted", top);
+  } catch (const Error &e) {
+    throw Error(path + ": malformed run file: " + e.what());
   }
+  for (const JobResult &j : s.jobs)
+    if (j.recording_index >= s.recordings.size())
+      throw Error(path + ": job " + std::to_string(j.index) + ": unknown recording");
+  return s;
 }
 
 std::string job_to_json(const JobResult &j, const std::vector<std::string> &files) { return job_json(j, &files); }
 
 JobResult job_from_json(const std::string &text, std::vector<std::string> &files) {
   try {
-    const YAML::Node n = YAML::Load(text);
-    JobResult j = job_from(n);
+    const Json n = parse_json(text, "job result");
+    JobResult j = job_from(n, "job");
     files.clear();
-    for (const auto &f : n["files"]) files.push_back(f.as<std::string>());
+    if (json_optional(n, "files"))
+      for (const Json &f : json_array(n, "files", "job")) {
+        if (!f.is_string()) throw Error("job: files: a string expected");
+        files.push_back(f.get<std::string>());
+      }
     return j;
-  } catch (const YAML::Exception &e) {
+  } catch (const Error &e) {
     throw Error(std::string("malformed job result: ") + e.what());
   }
 }

@@ -1,7 +1,6 @@
 #include <attitude/core/error.hpp>
-#include <attitude/core/number_text.hpp>
+#include <attitude/core/json.hpp>
 #include <attitude/io/table_writer.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -86,18 +85,9 @@ std::string Table::to_markdown() const {
 }
 
 std::string Table::to_json() const {
-  auto quote = [](const std::string &c) {
-    std::string o = "\"";
-    for (char ch : c) {
-      if (ch == '"' || ch == '\\') o += '\\';
-      if (static_cast<unsigned char>(ch) >= 0x20) o += ch;
-    }
-    return o + "\"";
-  };
-  auto cell = [&](const std::string &c) {
-    double v = 0;
-    return parse_number(c, v) ? c : quote(c);
-  };
+  const auto quote = [](const std::string &c) { return json_quote(c); };
+  // A cell that is a JSON number is written as one, as its text; any other as a string.
+  const auto cell = [&](const std::string &c) { return is_json_number(c) ? c : quote(c); };
   std::string o = "{\"title\": " + quote(title) + ", \"columns\": [";
   for (std::size_t c = 0; c < columns.size(); ++c) o += (c ? ", " : "") + quote(columns[c]);
   o += "], \"rows\": [";

@@ -1,9 +1,9 @@
 // The report's inputs: a results folder's run.json, its table .json files and its series CSV files.
 #include <sys/stat.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <attitude/core/error.hpp>
+#include <attitude/core/json.hpp>
 #include <attitude/core/number_text.hpp>
 #include <attitude/experiment/builtin_kinds.hpp>
 #include <cctype>
@@ -126,42 +126,37 @@ Series read_series(const std::string &path) {
 }
 
 bool read_table(const std::string &path, TableFile &t) {
-  YAML::Node n;
-  try {
-    n = YAML::LoadFile(path);
-  } catch (const YAML::BadFile &) {
-    throw Error(path + ": cannot read");
-  } catch (const YAML::Exception &e) {
-    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": not valid JSON: " + e.msg);
+  // Numbers as their text: a cell reads "2.350" as the table wrote it.
+  const Json n = read_json_file_numbers_as_text(path);
+  if (!n.is_object() || !n.contains("columns") || !n.contains("rows")) return false;
+  t.path = path;
+  if (const Json *title = json_optional(n, "title")) {
+    if (!title->is_string()) throw Error(path + ": \"title\" is not a string");
+    t.title = title->get<std::string>();
   }
-  if (!n.IsMap() || !n["columns"] || !n["rows"]) return false;
-  try {
-    t.path = path;
-    if (n["title"]) t.title = n["title"].as<std::string>();
-    if (!n["columns"].IsSequence()) throw Error(path + ": \"columns\" is not a list");
-    for (const auto &c : n["columns"]) {
-      if (!c.IsScalar()) throw Error(path + ": a column name is not a string");
-      t.columns.push_back(c.as<std::string>());
+  if (!n["columns"].is_array()) throw Error(path + ": \"columns\" is not a list");
+  for (const auto &c : n["columns"]) {
+    if (!c.is_string()) throw Error(path + ": a column name is not a string");
+    t.columns.push_back(c.get<std::string>());
+  }
+  if (t.columns.empty()) throw Error(path + ": the table has no columns");
+  if (!n["rows"].is_array()) throw Error(path + ": \"rows\" is not a list");
+  std::size_t k = 0;
+  for (const auto &r : n["rows"]) {
+    ++k;
+    if (!r.is_array()) throw Error(path + ": row " + std::to_string(k) + " is not a list");
+    std::vector<std::string> row;
+    for (const auto &c : r) {
+      if (!c.is_string() && !c.is_null() && !c.is_boolean())
+        throw Error(path + ": row " + std::to_string(k) + ": a cell is not a number or string");
+      row.push_back(c.is_null()      ? std::string()
+                    : c.is_boolean() ? (c.get<bool>() ? "true" : "false")
+                                     : c.get<std::string>());
     }
-    if (t.columns.empty()) throw Error(path + ": the table has no columns");
-    if (!n["rows"].IsSequence()) throw Error(path + ": \"rows\" is not a list");
-    std::size_t k = 0;
-    for (const auto &r : n["rows"]) {
-      ++k;
-      if (!r.IsSequence()) throw Error(path + ": row " + std::to_string(k) + " is not a list");
-      std::vector<std::string> row;
-      for (const auto &c : r) {
-        if (!c.IsScalar() && !c.IsNull())
-          throw Error(path + ": row " + std::to_string(k) + ": a cell is not a number or string");
-        row.push_back(c.IsNull() ? std::string() : c.as<std::string>());
-      }
-      if (row.size() != t.columns.size())
-        throw Error(path + ": row " + std::to_string(k) + " has " + std::to_string(row.size()) + " cells, the table " +
-                    std::to_string(t.columns.size()) + " columns");
-      t.rows.push_back(std::move(row));
-    }
-  } catch (const YAML::Exception &e) {
-    throw Error(path + ": malformed table: " + e.msg);
+    if (row.size() != t.columns.size())
+      throw Error(path + ": row " + std::to_string(k) + " has " + std::to_string(row.size()) + " cells, the table " +
+                  std::to_string(t.columns.size()) + " columns");
+    t.rows.push_back(std::move(row));
   }
   return true;
 }

@@ -6,12 +6,9 @@
 #include <attitude/plugin.h>
 
 #include <attitude/experiment/results.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
-
-namespace YAML {
-class Node;
-}
 
 namespace attitude {
 
@@ -39,8 +36,8 @@ std::string absolute_path(const std::string &path);
 // (integers without a decimal point), an enum's label, true/false, "[a, b, c]" for a vector.
 std::string param_value_text(const att_param_desc &d, const std::vector<double> &v);
 
-// JSON of the "filters" array, and back (a missing node gives none). `where` names the file for errors.
+// JSON of the "filters" array, and back. Errors (Error) name `where` and the filter.
 std::string filters_json(const std::vector<FilterProvenance> &filters);
-std::vector<FilterProvenance> filters_from(const YAML::Node &n, const std::string &where);
+std::vector<FilterProvenance> filters_from(const nlohmann::ordered_json &n, const std::string &where);
 
 }  // namespace attitude

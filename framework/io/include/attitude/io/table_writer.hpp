@@ -17,7 +17,8 @@ struct Table {
   std::string to_text() const;
   std::string to_csv() const;
   std::string to_markdown() const;
-  // {"title": ..., "columns": [...], "rows": [[...], ...]}; cells that parse as numbers are numbers.
+  // {"title": ..., "columns": [...], "rows": [[...], ...]}; cells that are JSON numbers ("2.350", "12") are numbers,
+  // written as their text.
   std::string to_json() const;
 };
 
