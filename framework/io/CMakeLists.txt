@@ -12,4 +12,4 @@ add_library(attitude_io STATIC
 )
 target_include_directories(attitude_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(attitude_io PUBLIC attitude_core PRIVATE attitude_warnings PkgConfig::MATIO ZLIB::ZLIB yaml-cpp)
+target_link_libraries(attitude_io PUBLIC attitude_core PRIVATE attitude_warnings PkgConfig::MATIO ZLIB::ZLIB)

@@ -1,13 +1,12 @@
 #include <attitude/core/error.hpp>
+#include <attitude/core/json.hpp>
 #include <attitude/io/broad.hpp>
 #include <attitude/io/mat_file.hpp>
 #include <attitude/io/text_reader.hpp>
-
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 namespace attitude {
 namespace {
@@ -154,20 +153,14 @@ Recording read_broad_csv(const std::string &path) {
   // Sidecar: <stem>.meta.json beside the CSV.
   fs::path meta = fs::path(path);
   meta.replace_extension(".meta.json");
-  YAML::Node m;
-  try {
-    m = YAML::LoadFile(meta.string());
-  } catch (const YAML::BadFile &) {
+  std::error_code ec;
+  if (!fs::is_regular_file(meta, ec))
     throw Error(meta.string() + ": cannot read (the CSV's sidecar with sampling_rate_hz and movement intervals)");
-  } catch (const YAML::Exception &e) {
-    throw Error(meta.string() + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  double rate = 0;
-  try {
-    rate = m["sampling_rate_hz"].as<double>();
-  } catch (const YAML::Exception &) {
+  const Json m = read_json_file(meta.string());
+  const Json *rate_field = json_optional(m, "sampling_rate_hz");
+  if (!rate_field || !rate_field->is_number())
     throw Error(meta.string() + ": field 'sampling_rate_hz': missing or not a number");
-  }
+  const double rate = rate_field->get<double>();
   check_rate(rate, meta.string() + ": field 'sampling_rate_hz'");
 
   Recording r;
@@ -177,19 +170,23 @@ Recording read_broad_csv(const std::string &path) {
   r.rate_hz = rate;
   set_info(r);
   r.score_mask.assign(n, 0);
-  const YAML::Node iv = m["movement_intervals_samples_half_open"];
-  if (!iv || !iv.IsSequence()) throw Error(meta.string() + ": field 'movement_intervals_samples_half_open': missing or not a list");
-  for (const auto &pair : iv) {
-    if (!pair.IsSequence() || pair.size() != 2)
+  const Json *iv = json_optional(m, "movement_intervals_samples_half_open");
+  if (!iv || !iv->is_array())
+    throw Error(meta.string() + ": field 'movement_intervals_samples_half_open': missing or not a list");
+  for (std::size_t k = 0; k < iv->size(); ++k) {
+    const Json &pair = (*iv)[k];
+    if (!pair.is_array() || pair.size() != 2)
       throw Error(meta.string() + ": field 'movement_intervals_samples_half_open': expected [start, end) pairs");
-    long long a = 0, b = 0;
-    try {
-      a = pair[0].as<long long>();
-      b = pair[1].as<long long>();
-    } catch (const YAML::Exception &) {
-      throw Error(meta.string() + ":" + std::to_string(pair.Mark().line + 1) +
-                  ": field 'movement_intervals_samples_half_open': expected integer sample indices");
-    }
+    if (!pair[0].is_number_integer() || !pair[1].is_number_integer())
+      throw Error(meta.string() + ": field 'movement_intervals_samples_half_open': pair " + std::to_string(k + 1) +
+                  ": expected integer sample indices");
+    // Beyond long long: a number that no recording reaches (refused below as outside the samples).
+    const auto index = [](const Json &x) {
+      return x.is_number_unsigned() && x.get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<long long>::max())
+                 ? std::numeric_limits<long long>::max()
+                 : x.get<long long>();
+    };
+    const long long a = index(pair[0]), b = index(pair[1]);
     if (a < 0 || b < a || static_cast<std::size_t>(b) > n)
       throw Error(meta.string() + ": movement interval [" + std::to_string(a) + ", " + std::to_string(b) +
                   ") outside the " + std::to_string(n) + " samples");
