@@ -11,6 +11,7 @@ add_library(attitude_core STATIC
   src/recording.cpp
   src/rotation.cpp
   src/sha256.cpp
+  src/text_fields.cpp
   src/stream.cpp
   src/synthetic.cpp
 )

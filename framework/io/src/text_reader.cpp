@@ -1,6 +1,7 @@
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
+#include <attitude/core/text_fields.hpp>
 #include <attitude/io/text_reader.hpp>
-
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -21,35 +22,12 @@ std::string read_file(const std::string &path) {
 
 namespace {
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-
-// Splits one line into fields; returns false if the line is blank or a comment.
-bool split(const char *b, const char *e, char delim, std::vector<std::pair<const char *, const char *>> &out) {
-  out.clear();
-  while (b < e && is_space(*b)) ++b;
-  while (e > b && is_space(e[-1])) --e;
-  if (b == e || *b == '#') return false;
-  if (delim == ' ') {
-    const char *p = b;
-    while (p < e) {
-      const char *s = p;
-      while (p < e && !is_space(*p)) ++p;
-      out.emplace_back(s, p);
-      while (p < e && is_space(*p)) ++p;
-    }
-  } else {
-    const char *s = b;
-    for (const char *p = b;; ++p) {
-      if (p == e || *p == delim) {
-        const char *fs = s, *fe = p;
-        while (fs < fe && is_space(*fs)) ++fs;
-        while (fe > fs && is_space(fe[-1])) --fe;
-        out.emplace_back(fs, fe);
-        if (p == e) break;
-        s = p + 1;
-      }
-    }
-  }
+// Splits one line into fields (runs of blanks for ' ', else the delimiter, each field trimmed); returns false
+// if the line is blank or a comment.
+bool split(const char *b, const char *e, char delim, std::vector<std::string_view> &out) {
+  const std::string_view line = trim_text(std::string_view(b, static_cast<std::size_t>(e - b)));
+  if (line.empty() || line[0] == '#') return false;
+  out = delim == ' ' ? split_words(line) : split_fields(line, delim);
   return true;
 }
 
@@ -58,7 +36,7 @@ bool split(const char *b, const char *e, char delim, std::vector<std::pair<const
 TextTable parse_text_table(const std::string &text, const std::string &name, const TextTableOptions &opt) {
   TextTable t;
   const std::size_t max_cols = opt.max_cols ? opt.max_cols : opt.min_cols;
-  std::vector<std::pair<const char *, const char *>> fields;
+  std::vector<std::string_view> fields;
   std::string buf;
   const char *p = text.data(), *end = text.data() + text.size();
   std::size_t line = 0;
@@ -70,7 +48,7 @@ TextTable parse_text_table(const std::string &text, const std::string &name, con
     ++line;
     if (split(p, le, opt.delimiter, fields)) {
       if (need_header) {
-        for (auto &f : fields) t.header.emplace_back(f.first, f.second);
+        for (const auto &f : fields) t.header.emplace_back(f);
         need_header = false;
       } else {
         if (fields.size() < opt.min_cols || fields.size() > max_cols) {
@@ -80,11 +58,9 @@ TextTable parse_text_table(const std::string &text, const std::string &name, con
                       want);
         }
         for (std::size_t c = 0; c < fields.size(); ++c) {
-          buf.assign(fields[c].first, fields[c].second);
-          char *stop = nullptr;
-          errno = 0;
-          const double v = buf.empty() ? 0.0 : std::strtod(buf.c_str(), &stop);
-          if (buf.empty() || stop != buf.c_str() + buf.size() || (!opt.allow_nan && !std::isfinite(v)))
+          buf.assign(fields[c]);
+          double v = 0;
+          if (!parse_number(buf, v, opt.allow_nan ? NonFinite::accepted : NonFinite::rejected))
             throw Error(name + ":" + std::to_string(line) + ": column " + std::to_string(c + 1) + ": '" +
                         buf.substr(0, 40) + "' is not a number");
           t.values.push_back(v);

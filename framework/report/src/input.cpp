@@ -5,6 +5,7 @@
 #include <attitude/core/error.hpp>
 #include <attitude/core/json.hpp>
 #include <attitude/core/number_text.hpp>
+#include <attitude/core/text_fields.hpp>
 #include <attitude/experiment/builtin_kinds.hpp>
 #include <cctype>
 #include <cerrno>
@@ -34,15 +35,7 @@ std::string read_whole(const std::string &path) {
 }
 
 std::vector<std::string> split(const std::string &line, char sep) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t p = line.find(sep, start);
-    out.push_back(line.substr(start, p == std::string::npos ? std::string::npos : p - start));
-    if (p == std::string::npos) break;
-    start = p + 1;
-  }
-  return out;
+  return as_strings(split_fields(line, sep, ""));
 }
 
 std::string modification_time(const std::string &path) {

@@ -1,10 +1,10 @@
 // The World Magnetic Model: coefficient files and the field (see wmm.hpp for the source and conventions).
+#include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/number_text.hpp>
+#include <attitude/core/text_fields.hpp>
 #include <attitude/io/text_reader.hpp>
 #include <attitude/sensors/wmm.hpp>
-
-#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -26,11 +26,7 @@ constexpr double kEcc2 = kFlattening * (2.0 - kFlattening);
 constexpr double kReferenceRadiusKm = 6371.2;
 
 std::vector<std::string> split_ws(const std::string &line) {
-  std::vector<std::string> out;
-  std::istringstream ss(line);
-  std::string w;
-  while (ss >> w) out.push_back(w);
-  return out;
+  return as_strings(split_words(line, kWhiteSpace));
 }
 
 bool parse_int(const std::string &s, int &v) {

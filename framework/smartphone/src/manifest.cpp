@@ -2,6 +2,7 @@
 #include <attitude/core/error.hpp>
 #include <attitude/core/number_text.hpp>
 #include <attitude/core/path_nocase.hpp>
+#include <attitude/core/text_fields.hpp>
 #include <attitude/io/text_reader.hpp>
 #include <attitude/smartphone/readers.hpp>
 #include <cmath>
@@ -13,22 +14,11 @@ namespace attitude {
 namespace {
 
 std::string trim(const std::string &s) {
-  const std::size_t b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return {};
-  const std::size_t e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
+  return std::string(trim_text(s, " \t\r\n"));
 }
 
 std::vector<std::string> split(const std::string &s, char d) {
-  std::vector<std::string> out;
-  std::size_t b = 0;
-  while (true) {
-    const std::size_t e = s.find(d, b);
-    out.push_back(trim(s.substr(b, e == std::string::npos ? std::string::npos : e - b)));
-    if (e == std::string::npos) break;
-    b = e + 1;
-  }
-  return out;
+  return as_strings(split_fields(s, d, " \t\r\n"));
 }
 
 }  // namespace
