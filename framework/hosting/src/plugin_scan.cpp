@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <attitude/core/error.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/hosting/isolate.hpp>
 #include <attitude/hosting/plugin_description.hpp>
 #include <attitude/hosting/plugin_scan.hpp>
@@ -51,9 +52,8 @@ bool file_key(const std::string &path, FileKey &key) {
 
 double scan_timeout_s() {
   if (const char *e = std::getenv("ATTITUDE_PLUGIN_SCAN_TIMEOUT"); e && *e) {
-    char *end = nullptr;
-    const double v = std::strtod(e, &end);
-    if (end && *end == '\0' && v > 0 && v < 1e6) return v;
+    double v = 0;
+    if (parse_number(e, v) && v > 0 && v < 1e6) return v;
   }
   return 10.0;
 }

@@ -2,6 +2,7 @@
 // spread per filter, the cumulative distribution per filter, box plots per recording group (motion, device,
 // magnetic perturbation, BROAD group, ...), and the score against a swept parameter.
 #include <algorithm>
+#include <attitude/core/number_text.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -203,9 +204,7 @@ std::string sweep_chart(const RunSummary &r, std::size_t fi, const std::string &
     double x = std::numeric_limits<double>::quiet_NaN();
     for (const auto &[k, v] : fp.param_sets[ps])
       if (k == key) {
-        char *end = nullptr;
-        x = std::strtod(v.c_str(), &end);
-        if (end == v.c_str() || *end) x = std::numeric_limits<double>::quiet_NaN();
+        if (!parse_number(v, x, NonFinite::accepted)) x = std::numeric_limits<double>::quiet_NaN();
       }
     double sum = 0;
     std::size_t n = 0;
