@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/json.hpp>
+#include <attitude/core/number_text.hpp>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -96,6 +97,36 @@ Json read_json_file(const std::string &path) {
 
 std::string json_quote(const std::string &s) {
   return Json(s).dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+std::string json_inline(const Json &v, const std::vector<std::pair<std::string, std::string>> &break_before) {
+  switch (v.type()) {
+    case Json::value_t::object: {
+      std::string o = "{";
+      bool first = true;
+      for (const auto &[k, x] : v.items()) {
+        std::string gap = " ";
+        for (const auto &[key, text] : break_before)
+          if (key == k) gap = text;
+        o += (first ? "" : "," + gap) + json_quote(k) + ": " + json_inline(x);
+        first = false;
+      }
+      return o + "}";
+    }
+    case Json::value_t::array: {
+      std::string o = "[";
+      for (std::size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + json_inline(v[i]);
+      return o + "]";
+    }
+    case Json::value_t::string:
+      return json_quote(v.get_ref<const std::string &>());
+    case Json::value_t::number_float: {
+      const double d = v.get<double>();
+      return std::isfinite(d) ? format_number(d) : "null";
+    }
+    default:
+      return v.dump();  // null, true/false, integers
+  }
 }
 
 bool is_json_number(const std::string &text) {

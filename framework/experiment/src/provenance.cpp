@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/json.hpp>
+#include <attitude/core/number_text.hpp>
 #include <attitude/core/sha256.hpp>
 #include <attitude/experiment/graph.hpp>
 #include <attitude/experiment/provenance.hpp>
@@ -25,14 +26,15 @@ namespace fs = std::filesystem;
 // The shortest %.*g text that reads back to v.
 std::string shortest(double v) {
   if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
-  char buf[40];
   // Plain notation where %g would switch to an exponent for a value that has a short plain form (10, not 1e+01).
   const bool plain = v == 0 || (std::fabs(v) >= 1e-4 && std::fabs(v) < 1e15);
+  std::string text;
   for (int p = 1; p <= 17; ++p) {
-    std::snprintf(buf, sizeof buf, "%.*g", p, v);
-    if (std::strtod(buf, nullptr) == v && (!plain || !std::strchr(buf, 'e'))) break;
+    text = format_number(v, p);
+    double back = 0;
+    if (parse_number(text, back) && back == v && (!plain || text.find('e') == std::string::npos)) break;
   }
-  return buf;
+  return text;
 }
 
 // The values of one parameter set: the written ones (by descriptor) from `chosen`, defaults for the rest.
@@ -49,10 +51,6 @@ std::vector<std::pair<std::string, std::string>> resolved(const att_filter_desc 
     out.emplace_back(p.key, param_value_text(p, v));
   }
   return out;
-}
-
-std::string quote(const std::string &s) {
-  return json_quote(s);
 }
 
 }  // namespace
@@ -147,20 +145,26 @@ std::vector<FilterProvenance> filter_provenance(const Graph &g) {
 }
 
 std::string filters_json(const std::vector<FilterProvenance> &filters) {
+  // A filter per line, broken before its parameter sets; "[]" when there is none.
   std::string o = "[";
   for (std::size_t i = 0; i < filters.size(); ++i) {
     const FilterProvenance &f = filters[i];
-    o += std::string(i ? "," : "") + "\n    {\"name\": " + quote(f.name) + ", \"plugin\": " + quote(f.plugin) +
-         ", \"version\": " + quote(f.version) + ", \"file\": " + quote(f.file) + ", \"sha256\": " + quote(f.sha256) +
-         ", \"frame\": " + quote(f.frame) + ", \"gated\": " + (f.gated ? "true" : "false") +
-         ",\n     \"param_sets\": [";
-    for (std::size_t s = 0; s < f.param_sets.size(); ++s) {
-      o += std::string(s ? ", " : "") + "{";
-      for (std::size_t k = 0; k < f.param_sets[s].size(); ++k)
-        o += std::string(k ? ", " : "") + quote(f.param_sets[s][k].first) + ": " + quote(f.param_sets[s][k].second);
-      o += "}";
+    Json d = Json::object();
+    d["name"] = f.name;
+    d["plugin"] = f.plugin;
+    d["version"] = f.version;
+    d["file"] = f.file;
+    d["sha256"] = f.sha256;
+    d["frame"] = f.frame;
+    d["gated"] = f.gated;
+    Json sets = Json::array();
+    for (const auto &set : f.param_sets) {
+      Json kv = Json::object();
+      for (const auto &[k, v] : set) kv[k] = v;
+      sets.push_back(kv);
     }
-    o += "]}";
+    d["param_sets"] = sets;
+    o += std::string(i ? "," : "") + "\n    " + json_inline(d, {{"param_sets", "\n     "}});
   }
   return o + (filters.empty() ? "]" : "\n  ]");
 }

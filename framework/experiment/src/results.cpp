@@ -18,11 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A number in run.json: non-finite values (no JSON number) are null.
-std::string json_number(double v) {
-  return std::isfinite(v) ? format_number(v) : "null";
-}
-
 const std::vector<std::pair<const char *, double Scores::*>> &score_fields() {
   static const std::vector<std::pair<const char *, double Scores::*>> f = [] {
     std::vector<std::pair<const char *, double Scores::*>> v;
@@ -34,12 +29,12 @@ const std::vector<std::pair<const char *, double Scores::*>> &score_fields() {
 
 // Scores over no sample (nothing to score, or not computed) are null, not 0: a script must not read them as
 // perfect; `why_none` then says why (as "not_scored").
-std::string scores_json(const Scores &s, const char *why_none) {
-  std::string o = "{\"n\": " + std::to_string(s.n);
-  for (const auto &[id, field] : score_fields())
-    o += ", \"" + std::string(id) + "\": " + (s.n ? json_number(s.*field) : "null");
-  if (s.n == 0) o += std::string(", \"not_scored\": \"") + why_none + "\"";
-  return o + "}";
+Json scores_doc(const Scores &s, const char *why_none) {
+  Json o = Json::object();
+  o["n"] = s.n;
+  for (const auto &[id, field] : score_fields()) o[id] = s.n ? Json(s.*field) : Json();
+  if (s.n == 0) o["not_scored"] = why_none;
+  return o;
 }
 
 // Why a job's scores (offset_removed: those without the mean error) are null.
@@ -56,23 +51,67 @@ Scores scores_from(const Json &n, const std::string &where) {
   return s;
 }
 
+Json pairs_doc(const std::vector<std::pair<std::string, std::string>> &kv) {
+  Json o = Json::object();
+  for (const auto &[k, v] : kv) o[k] = v;
+  return o;
+}
+
 std::string job_json(const JobResult &j, const std::vector<std::string> *files) {
-  std::ostringstream o;
-  o << "{\"index\": " << j.index << ", \"filter\": " << json_quote(j.filter_label) << ", \"filter_index\": " << j.filter_index
-    << ", \"param_set\": " << j.param_set << ", \"params\": {";
-  for (std::size_t k = 0; k < j.param_labels.size(); ++k)
-    o << (k ? ", " : "") << json_quote(j.param_labels[k].first) << ": " << json_quote(j.param_labels[k].second);
-  o << "}, \"recording\": " << json_quote(j.recording) << ", \"recording_index\": " << j.recording_index
-    << ", \"ok\": " << (j.ok ? "true" : "false") << ", \"error\": " << json_quote(j.error)
-    << ", \"seconds\": " << json_number(j.seconds) << ", \"samples\": " << j.samples
-    << ",\n     \"scores\": " << scores_json(j.scores, why_not_scored(j, false))
-    << ",\n     \"scores_offset_removed\": " << scores_json(j.scores_offset_removed, why_not_scored(j, true));
-  if (files) {
-    o << ", \"files\": [";
-    for (std::size_t k = 0; k < files->size(); ++k) o << (k ? ", " : "") << json_quote((*files)[k]);
-    o << "]";
-  }
-  return o.str() + "}";
+  Json o = Json::object();
+  o["index"] = j.index;
+  o["filter"] = j.filter_label;
+  o["filter_index"] = j.filter_index;
+  o["param_set"] = j.param_set;
+  o["params"] = pairs_doc(j.param_labels);
+  o["recording"] = j.recording;
+  o["recording_index"] = j.recording_index;
+  o["ok"] = j.ok;
+  o["error"] = j.error;
+  o["seconds"] = j.seconds;
+  o["samples"] = j.samples;
+  o["scores"] = scores_doc(j.scores, why_not_scored(j, false));
+  o["scores_offset_removed"] = scores_doc(j.scores_offset_removed, why_not_scored(j, true));
+  if (files) o["files"] = *files;
+  return json_inline(o, {{"scores", "\n     "}, {"scores_offset_removed", "\n     "}});
+}
+
+Json recording_doc(const RecordingSummary &r) {
+  Json o = Json::object();
+  o["name"] = r.name;
+  o["input"] = r.input;
+  o["ok"] = r.ok;
+  o["error"] = r.error;
+  Json files = Json::array();
+  for (const auto &f : r.files) files.push_back(Json{{"path", f.path}, {"bytes", f.bytes}});
+  o["files"] = files;
+  Json info = Json::object();
+  for (const auto &[k, v] : r.info) info[k] = v;
+  o["info"] = info;
+  Json stats = Json::object();
+  stats["n"] = r.stats.n;
+  for (const auto &st : recording_stat_catalog()) stats[st.id] = r.stats.*(st.field);
+  o["stats"] = stats;
+  return o;
+}
+
+Json selection_doc(const SelectionRecord &r) {
+  Json o = Json::object();
+  o["by"] = r.by;
+  o["metric"] = r.metric;
+  o["offset_removed"] = r.offset_removed;
+  o["problem"] = r.problem;
+  Json folds = Json::object();
+  for (const auto &[value, recordings] : r.folds) folds[value] = recordings;
+  o["folds"] = folds;
+  return o;
+}
+
+// A top-level list of run.json: an element per line (after `separator`), "[\n  ]" when empty.
+std::string listed(const std::vector<std::string> &elements, const char *separator = ",") {
+  std::string o = "[";
+  for (std::size_t i = 0; i < elements.size(); ++i) o += (i ? separator : "") + std::string("\n    ") + elements[i];
+  return o + "\n  ]";
 }
 
 // A {"key": "text", ...} object as pairs, in its order.
@@ -141,51 +180,40 @@ bool is_legacy_graph_hash(const std::string &hash) {
 }
 
 std::string run_to_json(const RunSummary &s) {
-  std::ostringstream o;
-  o << "{\n  \"format\": \"attitude-run/1\",\n  \"experiment\": " << json_quote(s.experiment)
-    << ",\n  \"attitude_version\": " << json_quote(s.attitude_version);
-  if (!s.attitude_revision.empty()) o << ",\n  \"attitude_revision\": " << json_quote(s.attitude_revision);
-  o << ",\n  \"graph\": " << json_quote(s.graph_path) << ",\n  \"graph_hash\": " << json_quote(s.graph_hash)
-    << ",\n  \"graph_text\": " << json_quote(s.graph_text) << ",\n  \"filters\": " << filters_json(s.filters)
-    << ",\n  \"shard\": " << s.shard << ",\n  \"shards\": " << s.shards << ",\n  \"jobs_total\": " << s.jobs_total
-    << ",\n  \"recordings\": [";
-  for (std::size_t i = 0; i < s.recordings.size(); ++i) {
-    const RecordingSummary &r = s.recordings[i];
-    o << (i ? "," : "") << "\n    {\"name\": " << json_quote(r.name) << ", \"input\": " << json_quote(r.input)
-      << ", \"ok\": " << (r.ok ? "true" : "false") << ", \"error\": " << json_quote(r.error) << ", \"files\": [";
-    for (std::size_t k = 0; k < r.files.size(); ++k)
-      o << (k ? ", " : "") << "{\"path\": " << json_quote(r.files[k].path) << ", \"bytes\": " << r.files[k].bytes
-        << "}";
-    o << "], \"info\": {";
-    std::size_t k = 0;
-    for (const auto &[key, v] : r.info) o << (k++ ? ", " : "") << json_quote(key) << ": " << json_quote(v);
-    o << "}, \"stats\": {\"n\": " << r.stats.n;
-    for (const auto &st : recording_stat_catalog()) o << ", \"" << st.id << "\": " << json_number(r.stats.*(st.field));
-    o << "}}";
-  }
-  o << "\n  ],\n  \"jobs\": [";
-  for (std::size_t i = 0; i < s.jobs.size(); ++i) o << (i ? "," : "") << "\n    " << job_json(s.jobs[i], nullptr);
-  o << "\n  ],\n  \"interrupted\": " << (s.interrupted ? "true" : "false");
+  // A key per line; the recordings, jobs, selections and problems an element per line, each element on one.
+  std::vector<std::pair<std::string, std::string>> top;
+  top.emplace_back("format", json_quote("attitude-run/1"));
+  top.emplace_back("experiment", json_quote(s.experiment));
+  top.emplace_back("attitude_version", json_quote(s.attitude_version));
+  if (!s.attitude_revision.empty()) top.emplace_back("attitude_revision", json_quote(s.attitude_revision));
+  top.emplace_back("graph", json_quote(s.graph_path));
+  top.emplace_back("graph_hash", json_quote(s.graph_hash));
+  top.emplace_back("graph_text", json_quote(s.graph_text));
+  top.emplace_back("filters", filters_json(s.filters));
+  top.emplace_back("shard", std::to_string(s.shard));
+  top.emplace_back("shards", std::to_string(s.shards));
+  top.emplace_back("jobs_total", std::to_string(s.jobs_total));
+  std::vector<std::string> items;
+  for (const auto &r : s.recordings) items.push_back(json_inline(recording_doc(r)));
+  top.emplace_back("recordings", listed(items));
+  items.clear();
+  for (const auto &j : s.jobs) items.push_back(job_json(j, nullptr));
+  top.emplace_back("jobs", listed(items));
+  top.emplace_back("interrupted", s.interrupted ? "true" : "false");
   if (!s.selections.empty()) {
-    o << ",\n  \"selections\": [";
-    for (std::size_t i = 0; i < s.selections.size(); ++i) {
-      const SelectionRecord &r = s.selections[i];
-      o << (i ? "," : "") << "\n    {\"by\": " << json_quote(r.by) << ", \"metric\": " << json_quote(r.metric)
-        << ", \"offset_removed\": " << (r.offset_removed ? "true" : "false") << ", \"problem\": " << json_quote(r.problem)
-        << ", \"folds\": {";
-      for (std::size_t k = 0; k < r.folds.size(); ++k) {
-        o << (k ? ", " : "") << json_quote(r.folds[k].first) << ": [";
-        for (std::size_t m = 0; m < r.folds[k].second.size(); ++m) o << (m ? ", " : "") << json_quote(r.folds[k].second[m]);
-        o << "]";
-      }
-      o << "}}";
-    }
-    o << "\n  ]";
+    items.clear();
+    for (const auto &r : s.selections) items.push_back(json_inline(selection_doc(r)));
+    top.emplace_back("selections", listed(items));
   }
-  o << ",\n  \"problems\": [";
-  for (std::size_t i = 0; i < s.problems.size(); ++i) o << (i ? ", " : "") << "\n    " << json_quote(s.problems[i]);
-  o << "\n  ]\n}\n";
-  return o.str();
+  top.emplace_back("problems", listed(s.problems.empty() ? std::vector<std::string>{} : [&] {
+    std::vector<std::string> p;
+    for (const auto &x : s.problems) p.push_back(json_quote(x));
+    return p;
+  }(), ", "));
+  std::string o = "{";
+  for (std::size_t i = 0; i < top.size(); ++i)
+    o += (i ? ",\n  " : "\n  ") + json_quote(top[i].first) + ": " + top[i].second;
+  return o + "\n}\n";
 }
 
 RunSummary read_run_json(const std::string &path) {

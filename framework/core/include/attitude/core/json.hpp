@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace attitude {
 
@@ -25,6 +27,13 @@ Json read_json_file_numbers_as_text(const std::string &path);
 // `s` as a JSON string: quoted, with '"', '\' and control characters escaped, bytes that are not UTF-8
 // replaced by U+FFFD (every JSON reader reads it back).
 std::string json_quote(const std::string &s);
+
+// `v` on one line: {"a": 1, "b": [2, 3]} (": " and ", " between items); strings as json_quote writes them,
+// integers as integers, other numbers as format_number's 17 significant digits (what reads back to the same
+// double), non-finite numbers as null. In the object `v` (not in those nested in it), a key listed in
+// `break_before` is preceded by its text instead of the single space (run.json breaks a job's line before its
+// scores).
+std::string json_inline(const Json &v, const std::vector<std::pair<std::string, std::string>> &break_before = {});
 
 // Whether `text` is a number in JSON's grammar ("2.5", "-1e-3", "7"; not "0x10", ".5", "1.", "nan").
 bool is_json_number(const std::string &text);
