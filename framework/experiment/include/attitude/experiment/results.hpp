@@ -122,7 +122,7 @@ RunSummary merge_runs(const std::vector<RunSummary> &shards, const std::vector<s
 void write_tables(const Graph &g, RunSummary &s, const std::string &out_dir,
                   const std::function<void(const std::string &)> &print = {});
 
-// JSON string quoting.
+// JSON string quoting (nlohmann-json's serialiser; attitude/core/json.hpp has it with the other JSON helpers).
 std::string json_quote(const std::string &s);
 
 }  // namespace attitude
