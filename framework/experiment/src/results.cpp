@@ -1,7 +1,6 @@
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <attitude/core/error.hpp>
+#include <attitude/core/json.hpp>
 #include <attitude/core/number_text.hpp>
 #include <attitude/core/sha256.hpp>
 #include <attitude/experiment/graph.hpp>
@@ -19,11 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A number in run.json: non-finite values (no JSON number) are null.
-std::string json_number(double v) {
-  return std::isfinite(v) ? format_number(v) : "null";
-}
-
 const std::vector<std::pair<const char *, double Scores::*>> &score_fields() {
   static const std::vector<std::pair<const char *, double Scores::*>> f = [] {
     std::vector<std::pair<const char *, double Scores::*>> v;
@@ -34,14 +28,13 @@ const std::vector<std::pair<const char *, double Scores::*>> &score_fields() {
 }
 
 // Scores over no sample (nothing to score, or not computed) are null, not 0: a script must not read them as
-// perfect.
 // perfect; `why_none` then says why (as "not_scored").
-std::string scores_json(const Scores &s, const char *why_none) {
-  std::string o = "{\"n\": " + std::to_string(s.n);
-  for (const auto &[id, field] : score_fields())
-    o += ", \"" + std::string(id) + "\": " + (s.n ? json_number(s.*field) : "null");
-  if (s.n == 0) o += std::string(", \"not_scored\": \"") + why_none + "\"";
-  return o + "}";
+Json scores_doc(const Scores &s, const char *why_none) {
+  Json o = Json::object();
+  o["n"] = s.n;
+  for (const auto &[id, field] : score_fields()) o[id] = s.n ? Json(s.*field) : Json();
+  if (s.n == 0) o["not_scored"] = why_none;
+  return o;
 }
 
 // Why a job's scores (offset_removed: those without the mean error) are null.
@@ -51,88 +44,130 @@ const char *why_not_scored(const JobResult &j, bool offset_removed) {
   return "no scored sample has both an estimate and finite ground truth";
 }
 
-Scores scores_from(const YAML::Node &n) {
+Scores scores_from(const Json &n, const std::string &where) {
   Scores s;
-  s.n = n["n"].as<std::size_t>();
-  for (const auto &[id, field] : score_fields()) {
-    const YAML::Node v = n[id];
-    s.*field = (!v || v.IsNull()) ? std::numeric_limits<double>::quiet_NaN() : v.as<double>();
-  }
+  s.n = json_uint(n, "n", where);
+  for (const auto &[id, field] : score_fields()) s.*field = json_number_or_nan(n, id, where);
   return s;
+}
+
+Json pairs_doc(const std::vector<std::pair<std::string, std::string>> &kv) {
+  Json o = Json::object();
+  for (const auto &[k, v] : kv) o[k] = v;
+  return o;
 }
 
 std::string job_json(const JobResult &j, const std::vector<std::string> *files) {
-  std::ostringstream o;
-  o << "{\"index\": " << j.index << ", \"filter\": " << json_quote(j.filter_label) << ", \"filter_index\": " << j.filter_index
-    << ", \"param_set\": " << j.param_set << ", \"params\": {";
-  for (std::size_t k = 0; k < j.param_labels.size(); ++k)
-    o << (k ? ", " : "") << json_quote(j.param_labels[k].first) << ": " << json_quote(j.param_labels[k].second);
-  o << "}, \"recording\": " << json_quote(j.recording) << ", \"recording_index\": " << j.recording_index
-    << ", \"ok\": " << (j.ok ? "true" : "false") << ", \"error\": " << json_quote(j.error)
-    << ", \"seconds\": " << json_number(j.seconds) << ", \"samples\": " << j.samples
-    << ",\n     \"scores\": " << scores_json(j.scores, why_not_scored(j, false))
-    << ",\n     \"scores_offset_removed\": " << scores_json(j.scores_offset_removed, why_not_scored(j, true));
-  if (files) {
-    o << ", \"files\": [";
-    for (std::size_t k = 0; k < files->size(); ++k) o << (k ? ", " : "") << json_quote((*files)[k]);
-    o << "]";
+  Json o = Json::object();
+  o["index"] = j.index;
+  o["filter"] = j.filter_label;
+  o["filter_index"] = j.filter_index;
+  o["param_set"] = j.param_set;
+  o["params"] = pairs_doc(j.param_labels);
+  o["recording"] = j.recording;
+  o["recording_index"] = j.recording_index;
+  o["ok"] = j.ok;
+  o["error"] = j.error;
+  o["seconds"] = j.seconds;
+  o["samples"] = j.samples;
+  o["scores"] = scores_doc(j.scores, why_not_scored(j, false));
+  o["scores_offset_removed"] = scores_doc(j.scores_offset_removed, why_not_scored(j, true));
+  if (files) o["files"] = *files;
+  return json_inline(o, {{"scores", "\n     "}, {"scores_offset_removed", "\n     "}});
+}
+
+Json recording_doc(const RecordingSummary &r) {
+  Json o = Json::object();
+  o["name"] = r.name;
+  o["input"] = r.input;
+  o["ok"] = r.ok;
+  o["error"] = r.error;
+  Json files = Json::array();
+  for (const auto &f : r.files) files.push_back(Json{{"path", f.path}, {"bytes", f.bytes}});
+  o["files"] = files;
+  Json info = Json::object();
+  for (const auto &[k, v] : r.info) info[k] = v;
+  o["info"] = info;
+  Json stats = Json::object();
+  stats["n"] = r.stats.n;
+  for (const auto &st : recording_stat_catalog()) stats[st.id] = r.stats.*(st.field);
+  o["stats"] = stats;
+  return o;
+}
+
+Json selection_doc(const SelectionRecord &r) {
+  Json o = Json::object();
+  o["by"] = r.by;
+  o["metric"] = r.metric;
+  o["offset_removed"] = r.offset_removed;
+  o["problem"] = r.problem;
+  Json folds = Json::object();
+  for (const auto &[value, recordings] : r.folds) folds[value] = recordings;
+  o["folds"] = folds;
+  return o;
+}
+
+// A top-level list of run.json: an element per line (after `separator`), "[\n  ]" when empty.
+std::string listed(const std::vector<std::string> &elements, const char *separator = ",") {
+  std::string o = "[";
+  for (std::size_t i = 0; i < elements.size(); ++i) o += (i ? separator : "") + std::string("\n    ") + elements[i];
+  return o + "\n  ]";
+}
+
+// A {"key": "text", ...} object as pairs, in its order.
+std::vector<std::pair<std::string, std::string>> string_pairs(const Json &o, const char *key,
+                                                              const std::string &where) {
+  const Json &m = json_field(o, key, where);
+  if (!m.is_object()) throw Error(where + ": field '" + key + "': an object expected, not " + m.type_name());
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto &[k, v] : m.items()) {
+    if (!v.is_string())
+      throw Error(where + ": field '" + key + "': '" + k + "': a string expected, not " + v.type_name());
+    out.emplace_back(k, v.get<std::string>());
   }
-  return o.str() + "}";
+  return out;
 }
 
-// A map key read back from a run file: at most 256 bytes, no control characters. What run_to_json writes
-// must read back, and a YAML flow mapping's implicit key is limited to 1024 characters (a fuzzed key of 256
-// NUL bytes, escaped as \u0000 on the way out, did not read back).
-std::string map_key(const YAML::Node &k, const std::string &where) {
-  std::string s = k.as<std::string>();
-  if (s.size() > 256) throw Error(where + ": a key of " + std::to_string(s.size()) + " bytes, at most 256 expected");
-  for (const unsigned char c : s)
-    if (c < 0x20 || c == 0x7f) throw Error(where + ": a key holding a control character, printable text expected");
-  return s;
-}
-
-JobResult job_from(const YAML::Node &j) {
+JobResult job_from(const Json &j, const std::string &where_in) {
   JobResult x;
-  x.index = j["index"].as<std::size_t>();
-  x.filter_label = j["filter"].as<std::string>();
-  x.filter_index = j["filter_index"].as<std::size_t>();
-  x.param_set = j["param_set"].as<std::size_t>();
-  for (const auto &kv : j["params"])
-    x.param_labels.emplace_back(map_key(kv.first, "job " + std::to_string(x.index) + ": params"), kv.second.as<std::string>());
-  x.recording = j["recording"].as<std::string>();
-  x.recording_index = j["recording_index"].as<std::size_t>();
-  x.ok = j["ok"].as<bool>();
-  x.error = j["error"].as<std::string>();
-  x.seconds = j["seconds"].IsNull() ? 0.0 : j["seconds"].as<double>();
-  x.samples = j["samples"].as<std::size_t>();
-  x.scores = scores_from(j["scores"]);
-  x.scores_offset_removed = scores_from(j["scores_offset_removed"]);
+  x.index = json_uint(j, "index", where_in);
+  const std::string where = where_in + " " + std::to_string(x.index);
+  x.filter_label = json_string(j, "filter", where);
+  x.filter_index = json_uint(j, "filter_index", where);
+  x.param_set = json_uint(j, "param_set", where);
+  x.param_labels = string_pairs(j, "params", where);
+  x.recording = json_string(j, "recording", where);
+  x.recording_index = json_uint(j, "recording_index", where);
+  x.ok = json_bool(j, "ok", where);
+  x.error = json_string(j, "error", where);
+  const double seconds = json_number_or_nan(j, "seconds", where);
+  x.seconds = std::isnan(seconds) ? 0.0 : seconds;
+  x.samples = json_uint(j, "samples", where);
+  x.scores = scores_from(json_field(j, "scores", where), where + ": scores");
+  x.scores_offset_removed =
+      scores_from(json_field(j, "scores_offset_removed", where), where + ": scores_offset_removed");
+  return x;
+}
+
+RecordingSummary recording_from(const Json &r, std::size_t k) {
+  const std::string where = "recording " + std::to_string(k);
+  RecordingSummary x;
+  x.name = json_string(r, "name", where);
+  x.input = json_string(r, "input", where);
+  x.ok = json_bool(r, "ok", where);
+  x.error = json_string(r, "error", where);
+  if (json_optional(r, "files"))
+    for (const Json &f : json_array(r, "files", where))
+      x.files.push_back({json_string(f, "path", where + ": files"), json_uint(f, "bytes", where + ": files")});
+  for (auto &[key, v] : string_pairs(r, "info", where)) x.info[key] = v;
+  const Json &st = json_field(r, "stats", where);
+  x.stats.n = json_uint(st, "n", where + ": stats");
+  for (const auto &stat : recording_stat_catalog())
+    x.stats.*(stat.field) = json_number_or_nan(st, stat.id, where + ": stats");
   return x;
 }
 
 }  // namespace
-
-std::string json_quote(const std::string &in) {
-  std::string o = "\"";
-  for (unsigned char c : in) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\r': o += "\\r"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += static_cast<char>(c);
-        }
-    }
-  }
-  return o + "\"";
-}
 
 std::string graph_hash(const Graph &g) { return text_hash(g.text); }
 
@@ -145,121 +180,92 @@ bool is_legacy_graph_hash(const std::string &hash) {
 }
 
 std::string run_to_json(const RunSummary &s) {
-  std::ostringstream o;
-  o << "{\n  \"format\": \"attitude-run/1\",\n  \"experiment\": " << json_quote(s.experiment)
-    << ",\n  \"attitude_version\": " << json_quote(s.attitude_version);
-  if (!s.attitude_revision.empty()) o << ",\n  \"attitude_revision\": " << json_quote(s.attitude_revision);
-  o << ",\n  \"graph\": " << json_quote(s.graph_path) << ",\n  \"graph_hash\": " << json_quote(s.graph_hash)
-    << ",\n  \"graph_text\": " << json_quote(s.graph_text) << ",\n  \"filters\": " << filters_json(s.filters)
-    << ",\n  \"shard\": " << s.shard << ",\n  \"shards\": " << s.shards << ",\n  \"jobs_total\": " << s.jobs_total
-    << ",\n  \"recordings\": [";
-  for (std::size_t i = 0; i < s.recordings.size(); ++i) {
-    const RecordingSummary &r = s.recordings[i];
-    o << (i ? "," : "") << "\n    {\"name\": " << json_quote(r.name) << ", \"input\": " << json_quote(r.input)
-      << ", \"ok\": " << (r.ok ? "true" : "false") << ", \"error\": " << json_quote(r.error) << ", \"files\": [";
-    for (std::size_t k = 0; k < r.files.size(); ++k)
-      o << (k ? ", " : "") << "{\"path\": " << json_quote(r.files[k].path) << ", \"bytes\": " << r.files[k].bytes
-        << "}";
-    o << "], \"info\": {";
-    std::size_t k = 0;
-    for (const auto &[key, v] : r.info) o << (k++ ? ", " : "") << json_quote(key) << ": " << json_quote(v);
-    o << "}, \"stats\": {\"n\": " << r.stats.n;
-    for (const auto &st : recording_stat_catalog()) o << ", \"" << st.id << "\": " << json_number(r.stats.*(st.field));
-    o << "}}";
-  }
-  o << "\n  ],\n  \"jobs\": [";
-  for (std::size_t i = 0; i < s.jobs.size(); ++i) o << (i ? "," : "") << "\n    " << job_json(s.jobs[i], nullptr);
-  o << "\n  ],\n  \"interrupted\": " << (s.interrupted ? "true" : "false");
+  // A key per line; the recordings, jobs, selections and problems an element per line, each element on one.
+  std::vector<std::pair<std::string, std::string>> top;
+  top.emplace_back("format", json_quote("attitude-run/1"));
+  top.emplace_back("experiment", json_quote(s.experiment));
+  top.emplace_back("attitude_version", json_quote(s.attitude_version));
+  if (!s.attitude_revision.empty()) top.emplace_back("attitude_revision", json_quote(s.attitude_revision));
+  top.emplace_back("graph", json_quote(s.graph_path));
+  top.emplace_back("graph_hash", json_quote(s.graph_hash));
+  top.emplace_back("graph_text", json_quote(s.graph_text));
+  top.emplace_back("filters", filters_json(s.filters));
+  top.emplace_back("shard", std::to_string(s.shard));
+  top.emplace_back("shards", std::to_string(s.shards));
+  top.emplace_back("jobs_total", std::to_string(s.jobs_total));
+  std::vector<std::string> items;
+  for (const auto &r : s.recordings) items.push_back(json_inline(recording_doc(r)));
+  top.emplace_back("recordings", listed(items));
+  items.clear();
+  for (const auto &j : s.jobs) items.push_back(job_json(j, nullptr));
+  top.emplace_back("jobs", listed(items));
+  top.emplace_back("interrupted", s.interrupted ? "true" : "false");
   if (!s.selections.empty()) {
-    o << ",\n  \"selections\": [";
-    for (std::size_t i = 0; i < s.selections.size(); ++i) {
-      const SelectionRecord &r = s.selections[i];
-      o << (i ? "," : "") << "\n    {\"by\": " << json_quote(r.by) << ", \"metric\": " << json_quote(r.metric)
-        << ", \"offset_removed\": " << (r.offset_removed ? "true" : "false") << ", \"problem\": " << json_quote(r.problem)
-        << ", \"folds\": {";
-      for (std::size_t k = 0; k < r.folds.size(); ++k) {
-        o << (k ? ", " : "") << json_quote(r.folds[k].first) << ": [";
-        for (std::size_t m = 0; m < r.folds[k].second.size(); ++m) o << (m ? ", " : "") << json_quote(r.folds[k].second[m]);
-        o << "]";
-      }
-      o << "}}";
-    }
-    o << "\n  ]";
+    items.clear();
+    for (const auto &r : s.selections) items.push_back(json_inline(selection_doc(r)));
+    top.emplace_back("selections", listed(items));
   }
-  o << ",\n  \"problems\": [";
-  for (std::size_t i = 0; i < s.problems.size(); ++i) o << (i ? ", " : "") << "\n    " << json_quote(s.problems[i]);
-  o << "\n  ]\n}\n";
-  return o.str();
+  top.emplace_back("problems", listed(s.problems.empty() ? std::vector<std::string>{} : [&] {
+    std::vector<std::string> p;
+    for (const auto &x : s.problems) p.push_back(json_quote(x));
+    return p;
+  }(), ", "));
+  std::string o = "{";
+  for (std::size_t i = 0; i < top.size(); ++i)
+    o += (i ? ",\n  " : "\n  ") + json_quote(top[i].first) + ": " + top[i].second;
+  return o + "\n}\n";
 }
 
 RunSummary read_run_json(const std::string &path) {
-  YAML::Node n;
+  const Json n = read_json_file(path);
+  const Json *format = json_optional(n, "format");
+  if (!format || *format != "attitude-run/1")
+    throw Error(path + ": not an attitude run file (format attitude-run/1 expected)");
+  RunSummary s;
   try {
-    n = YAML::LoadFile(path);
-  } catch (const YAML::BadFile &) {
-    throw Error(path + ": cannot read");
-  } catch (const YAML::Exception &e) {
-    throw Error(path + ":" + std::to_string(e.mark.line + 1) + ": not valid JSON: " + e.msg);
-  }
-  try {
-    if (!n.IsMap() || !n["format"] || n["format"].as<std::string>() != "attitude-run/1")
-      throw Error(path + ": not an attitude run file (format attitude-run/1 expected)");
-    RunSummary s;
-    s.experiment = n["experiment"].as<std::string>();
-    s.graph_path = n["graph"].as<std::string>();
-    s.graph_hash = n["graph_hash"].as<std::string>();
+    const std::string top = "run";
+    s.experiment = json_string(n, "experiment", top);
+    s.graph_path = json_string(n, "graph", top);
+    s.graph_hash = json_string(n, "graph_hash", top);
     // Provenance (absent from run files written before it was recorded).
-    if (n["attitude_version"]) s.attitude_version = n["attitude_version"].as<std::string>();
-    if (n["attitude_revision"]) s.attitude_revision = n["attitude_revision"].as<std::string>();
-    if (n["graph_text"]) s.graph_text = n["graph_text"].as<std::string>();
-    s.filters = filters_from(n["filters"], path);
-    s.shard = n["shard"].as<std::size_t>();
-    s.shards = n["shards"].as<std::size_t>();
-    s.jobs_total = n["jobs_total"].as<std::size_t>();
-    for (const auto &r : n["recordings"]) {
-      RecordingSummary x;
-      x.name = r["name"].as<std::string>();
-      x.input = r["input"].as<std::string>();
-      x.ok = r["ok"].as<bool>();
-      x.error = r["error"].as<std::string>();
-      for (const auto &f : r["files"]) x.files.push_back({f["path"].as<std::string>(), f["bytes"].as<uint64_t>()});
-      for (const auto &kv : r["info"])
-        x.info[map_key(kv.first, path + ": recording '" + x.name + "': info")] = kv.second.as<std::string>();
-      x.stats.n = r["stats"]["n"].as<std::size_t>();
-      for (const auto &st : recording_stat_catalog()) {
-        const YAML::Node v = r["stats"][st.id];
-        x.stats.*(st.field) = (!v || v.IsNull()) ? std::numeric_limits<double>::quiet_NaN() : v.as<double>();
-      }
-      s.recordings.push_back(x);
+    if (json_optional(n, "attitude_version")) s.attitude_version = json_string(n, "attitude_version", top);
+    if (json_optional(n, "attitude_revision")) s.attitude_revision = json_string(n, "attitude_revision", top);
+    if (json_optional(n, "graph_text")) s.graph_text = json_string(n, "graph_text", top);
+    if (const Json *f = json_optional(n, "filters")) s.filters = filters_from(*f, top);
+    s.shard = json_uint(n, "shard", top);
+    s.shards = json_uint(n, "shards", top);
+    s.jobs_total = json_uint(n, "jobs_total", top);
+    for (const Json &r : json_array(n, "recordings", top))
+      s.recordings.push_back(recording_from(r, s.recordings.size()));
+    for (const Json &j : json_array(n, "jobs", top)) s.jobs.push_back(job_from(j, "job"));
+    for (const Json &p : json_array(n, "problems", top)) {
+      if (!p.is_string()) throw Error("problems: a string expected, not " + std::string(p.type_name()));
+      s.problems.push_back(p.get<std::string>());
     }
-    for (const auto &j : n["jobs"]) {
-      JobResult x;
-      try {
-        x = job_from(j);
-      } catch (const Error &e) {
-        throw Error(path + ": " + e.what());
-      }
-      if (x.recording_index >= s.recordings.size()) throw Error(path + ": job " + std::to_string(x.index) + ": unknown recording");
-      s.jobs.push_back(x);
-    }
-    for (const auto &p : n["problems"]) s.problems.push_back(p.as<std::string>());
-    s.interrupted = n["interrupted"] && n["interrupted"].as<bool>();
-    return s;
-  } catch (const YAML::Exception &e) {
-    throw Error(path + ": malformed run file: " + e.msg);
+    s.interrupted = json_optional(n, "interrupted") && json_bool(n, "interrupted", top);
+  } catch (const Error &e) {
+    throw Error(path + ": malformed run file: " + e.what());
   }
+  for (const JobResult &j : s.jobs)
+    if (j.recording_index >= s.recordings.size())
+      throw Error(path + ": job " + std::to_string(j.index) + ": unknown recording");
+  return s;
 }
 
 std::string job_to_json(const JobResult &j, const std::vector<std::string> &files) { return job_json(j, &files); }
 
 JobResult job_from_json(const std::string &text, std::vector<std::string> &files) {
   try {
-    const YAML::Node n = YAML::Load(text);
-    JobResult j = job_from(n);
+    const Json n = parse_json(text, "job result");
+    JobResult j = job_from(n, "job");
     files.clear();
-    for (const auto &f : n["files"]) files.push_back(f.as<std::string>());
+    if (json_optional(n, "files"))
+      for (const Json &f : json_array(n, "files", "job")) {
+        if (!f.is_string()) throw Error("job: files: a string expected");
+        files.push_back(f.get<std::string>());
+      }
     return j;
-  } catch (const YAML::Exception &e) {
+  } catch (const Error &e) {
     throw Error(std::string("malformed job result: ") + e.what());
   }
 }
