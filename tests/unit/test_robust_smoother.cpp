@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <attitude/core/synthetic.hpp>
 #include <attitude/experiment/builtin_kinds.hpp>
+#include <attitude/experiment/results.hpp>
 #include <attitude/hosting/gate.hpp>
+#include <attitude/io/text_reader.hpp>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -269,4 +271,25 @@ TEST_CASE("robust-smoother: the metrics sink writes it to its own -offline table
   for (const char *f :
        {"t.csv", "t-offline.csv", "t-offline.md", "t-offline-sweep.json", "t-offline-selection.csv", "t-offline-cv.md"})
     CHECK(std::find(files.begin(), files.end(), f) != files.end());
+}
+
+// `attitude merge` parses the graph without loading plugins: run.json's filters record "non_causal", so the
+// merged tables keep the smoother apart, as the unsharded run does.
+TEST_CASE("robust-smoother: merged shards keep it in the -offline table", "[robust][smoother][shard][cli]") {
+  const std::string trial = source_dir() + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+  const std::string dir = test::temp_dir("smoother-merge");
+  std::ofstream(dir + "/g.yaml") << "experiment: offline\ninputs: [{type: broad, paths: [\"" << trial
+                                 << "\"]}]\nfilters: [robust, robust-smoother]\nsinks:\n  - {type: metrics, out: t}\n";
+  REQUIRE(test::run_cli("run -q -o " + dir + "/whole " + dir + "/g.yaml") == 0);
+  for (const char *k : {"0", "1"})
+    REQUIRE(test::run_cli("run -q --shard " + std::string(k) + "/2 -o " + dir + "/s" + k + " " + dir + "/g.yaml") == 0);
+  std::string out;
+  REQUIRE(test::run_cli("merge -o " + dir + "/merged " + dir + "/s0 " + dir + "/s1", &out) == 0);
+  CHECK(read_run_json(dir + "/whole/run.json").filters.at(1).non_causal);
+  CHECK_FALSE(read_run_json(dir + "/whole/run.json").filters.at(0).non_causal);
+  for (const char *f : {"t.csv", "t-offline.csv"}) {
+    INFO(f);
+    CHECK(read_file(dir + "/merged/" + f) == read_file(dir + "/whole/" + f));
+  }
+  CHECK(read_file(dir + "/merged/t.csv").find("robust-smoother") == std::string::npos);
 }

@@ -125,6 +125,7 @@ std::vector<FilterProvenance> filter_provenance(const Graph &g) {
     }
     p.frame = f.frame == ATT_FRAME_NED ? "ned" : "enu";
     p.gated = f.gated;
+    p.non_causal = f.entry.desc && (f.entry.desc->capabilities & ATT_CAP_NON_CAUSAL);
     if (f.entry.desc) {
       std::vector<const ParamSetting *> spec;
       for (const auto &ps : f.params) spec.push_back(&ps);
@@ -157,6 +158,7 @@ std::string filters_json(const std::vector<FilterProvenance> &filters) {
     d["sha256"] = f.sha256;
     d["frame"] = f.frame;
     d["gated"] = f.gated;
+    if (f.non_causal) d["non_causal"] = true;  // only then: the run files of causal filters are as before
     Json sets = Json::array();
     for (const auto &set : f.param_sets) {
       Json kv = Json::object();
@@ -182,6 +184,7 @@ std::vector<FilterProvenance> filters_from(const Json &n, const std::string &whe
     if (json_optional(f, "sha256")) p.sha256 = json_string(f, "sha256", at);
     p.frame = json_string(f, "frame", at);
     p.gated = json_bool(f, "gated", at);
+    if (json_optional(f, "non_causal")) p.non_causal = json_bool(f, "non_causal", at);
     for (const Json &set : json_array(f, "param_sets", at)) {
       if (!set.is_object()) throw Error(where + ": filter '" + p.name + "': param_sets: a mapping per set expected");
       std::vector<std::pair<std::string, std::string>> kv;

@@ -35,15 +35,17 @@ void parse_select(Ctx &c, const YAML::Node &n, const std::string &f, MetricsSink
     c.error(n, f + ".by", "missing (the recording property that names the folds: " + join(common, ", ") + ")");
   else if (get_string(c, n["by"], f + ".by", s.select.by) &&
            std::find(common.begin(), common.end(), s.select.by) == common.end()) {
-    c.error(n["by"], f + ".by",
-            "'" + s.select.by + "' is not a property of every input's recordings; expected one of: " + join(common, ", "));
+    c.error(
+        n["by"], f + ".by",
+        "'" + s.select.by + "' is not a property of every input's recordings; expected one of: " + join(common, ", "));
     s.select.by.clear();
   }
   s.select.metric = s.metrics.empty() ? "qad_mean" : s.metrics.front();
   if (n["metric"] && get_string(c, n["metric"], f + ".metric", s.select.metric) && !find_metric(s.select.metric)) {
     std::vector<std::string> all;
     for (const auto &mi : metric_catalog()) all.push_back(mi.id);
-    c.error(n["metric"], f + ".metric", "'" + s.select.metric + "' is not a metric; expected one of: " + join(all, ", "));
+    c.error(n["metric"], f + ".metric",
+            "'" + s.select.metric + "' is not a metric; expected one of: " + join(all, ", "));
   }
   s.select.offset_removed = s.remove_offset;
 }
@@ -253,10 +255,12 @@ Table sweep_table(const Graph &g, const MetricsSink &sink, const RunSummary &s, 
 }
 
 // A non-causal filter (ATT_CAP_NON_CAUSAL, e.g. a smoother): scored apart from the causal ones.
-bool non_causal(const Graph &g, std::size_t filter_index) {
-  if (filter_index >= g.filters.size()) return false;
-  const att_filter_desc *d = g.filters[filter_index].entry.desc;
-  return d && (d->capabilities & ATT_CAP_NON_CAUSAL);
+// Whether the filter is non-causal: from its plugin when the graph is resolved (a run), else from the run
+// files' record (`attitude merge` and `attitude report DIR` parse the graph without loading plugins).
+bool non_causal(const Graph &g, const RunSummary &s, std::size_t filter_index) {
+  if (filter_index < g.filters.size())
+    if (const att_filter_desc *d = g.filters[filter_index].entry.desc) return d->capabilities & ATT_CAP_NON_CAUSAL;
+  return filter_index < s.filters.size() && s.filters[filter_index].non_causal;
 }
 
 // The jobs of the causal (offline = false) or the non-causal filters only.
@@ -264,7 +268,7 @@ RunSummary part_of(const Graph &g, const RunSummary &s, bool offline) {
   RunSummary p = s;
   p.jobs.clear();
   for (const auto &j : s.jobs)
-    if (non_causal(g, j.filter_index) == offline) p.jobs.push_back(j);
+    if (non_causal(g, s, j.filter_index) == offline) p.jobs.push_back(j);
   return p;
 }
 
@@ -305,15 +309,16 @@ void emit_part(const MetricsSink &sink, const RunSummary &part, bool offline, Ru
 }  // namespace
 
 std::vector<std::string> MetricsSink::end_files() const {
-  return table_files(out, {"", "-sweep", "-selection", "-cv", "-offline", "-offline-sweep", "-offline-selection",
-                           "-offline-cv"});
+  return table_files(
+      out, {"", "-sweep", "-selection", "-cv", "-offline", "-offline-sweep", "-offline-selection", "-offline-cv"});
 }
 
 // Non-causal filters are never ranked with causal ones: their rows, selection and sweep go to
 // <out>-offline, <out>-offline-selection, -offline-cv and -offline-sweep. Without any, the tables are as before.
 void MetricsSink::finish(RunEnd &end) const {
   bool any_offline = false, any_causal = false;
-  for (const auto &j : end.summary.jobs) (non_causal(end.graph, j.filter_index) ? any_offline : any_causal) = true;
+  for (const auto &j : end.summary.jobs)
+    (non_causal(end.graph, end.summary, j.filter_index) ? any_offline : any_causal) = true;
   if (any_causal || !any_offline)
     emit_part(*this, any_offline ? part_of(end.graph, end.summary, false) : end.summary, false, end);
   if (any_offline) emit_part(*this, part_of(end.graph, end.summary, true), true, end);

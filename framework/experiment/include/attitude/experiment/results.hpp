@@ -74,6 +74,7 @@ struct FilterProvenance {
   std::string sha256;   // of the plugin file ("" when it could not be read, or in older run files)
   std::string frame;    // "enu" or "ned"
   bool gated = false;
+  bool non_causal = false;  // ATT_CAP_NON_CAUSAL: scored apart from the causal filters ("non_causal": true)
   std::vector<std::vector<std::pair<std::string, std::string>>> param_sets;  // by JobResult::param_set
 };
 
