@@ -188,12 +188,9 @@ void data_sets(std::string &o, const RunSummary &r) {
   o += "</section>";
 }
 
-void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
-  const RunSummary &r = d.run;
-  o += "<section class=\"card\" id=\"run\"><h2>What was run</h2><div class=\"sub\">" +
-       std::to_string(r.recordings.size()) + " recording(s) × " + std::to_string(d.filter_labels.size()) +
-       " filter configuration(s)</div>";
-
+// The recordings with their properties (those every recording shares said once, above the table) and
+// statistics.
+void recordings_table(std::string &o, const RunSummary &r) {
   // Recordings with their properties.
   static const std::vector<std::string> preferred = {"dataset", "platform",         "device",     "user",
                                                      "motion",  "mag_perturbation", "calibration"};
@@ -267,12 +264,12 @@ void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
          "</tr>";
   }
   o += "</tbody></table></div></details>";
+}
 
-  // Filters with their parameters.
-  if (!r.filters.empty()) {
-    filters_from_provenance(o, d, palette);
-    return data_sets(o, r);
-  }
+// The filters of a run file that records no provenance (an older one): the graph's parameters as written
+// when the graph is at hand, else the swept labels of the jobs.
+void filters_as_written(std::string &o, const ReportData &d, Palette &palette) {
+  const RunSummary &r = d.run;
   o += "<details open><summary>Filters</summary><div class=\"scroll\"><table><thead><tr><th>filter</th><th>plugin</th>"
        "<th>parameters</th><th class=\"num\">jobs ok</th><th class=\"num\">time/sample<span "
        "class=\"unit\">µs</span></th></tr></thead><tbody>";
@@ -326,7 +323,19 @@ void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
   o += "</tbody></table></div>";
   if (!d.graph_note.empty()) o += "<p class=\"note\">Only swept parameters are listed: " + esc(d.graph_note) + ".</p>";
   o += "</details>";
+}
 
+void what_was_run(std::string &o, const ReportData &d, Palette &palette) {
+  const RunSummary &r = d.run;
+  o += "<section class=\"card\" id=\"run\"><h2>What was run</h2><div class=\"sub\">" +
+       std::to_string(r.recordings.size()) + " recording(s) × " + std::to_string(d.filter_labels.size()) +
+       " filter configuration(s)</div>";
+  recordings_table(o, r);
+  // Filters with their parameters.
+  if (!r.filters.empty())
+    filters_from_provenance(o, d, palette);
+  else
+    filters_as_written(o, d, palette);
   data_sets(o, r);
 }
 
