@@ -28,8 +28,8 @@ std::size_t output_width() {
     if (end != c && *end == '\0' && v >= 20 && v <= 100000) return static_cast<std::size_t>(v);
   }
   winsize ws{};
-  if (::isatty(STDOUT_FILENO) && ::ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col >= 20) return ws.ws_col;
-  return 80;
+  if (::isatty(STDOUT_FILENO)) return ::ioctl(STDOUT_FILENO, TIOCGWINSZ, &ws) == 0 && ws.ws_col >= 20 ? ws.ws_col : 80;
+  return 100000;  // not a terminal: no wrapping
 }
 
 std::vector<std::string> wrap_lines(const std::string &text, std::size_t width, const std::string &indent) {

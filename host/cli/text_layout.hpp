@@ -9,7 +9,7 @@
 namespace attitude::cli {
 
 // The width to print for: COLUMNS when it is a number (>= 20), else the terminal's (TIOCGWINSZ) when standard
-// output is one, else 80.
+// output is one, else no limit: a pipe or a file gets whole lines, so that a script finds a path unbroken.
 std::size_t output_width();
 
 // `text` as lines of at most `width` characters, broken at spaces, or after ',' '/' '|' where a word is too

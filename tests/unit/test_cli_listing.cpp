@@ -1,4 +1,4 @@
-// `attitude plugins` and `attitude describe` fit the width they print for (COLUMNS, the terminal, else 80)
+// `attitude plugins` and `attitude describe` fit the width they print for (COLUMNS, the terminal, else no limit)
 // without losing a word, and print the JSON forms of docs/cli-json.md with --json.
 #include <sys/wait.h>
 
@@ -94,14 +94,16 @@ TEST_CASE("describe and plugins fit the width, wrapping without losing a word", 
     else
       CHECK(file == squeezed(mw.library->path));
   }
-  // Wide enough, a parameter is one line with its description; the default width is 80 (not a terminal here).
+  // Wide enough, a parameter is one line with its description. Without COLUMNS, output that is not a terminal
+  // (a pipe here) is not wrapped at all: a script gets whole lines.
   const std::string wide = cli("COLUMNS=300", "describe madgwick");
   for (const auto &l : lines_of(wide))
     if (l.rfind("beta ", 0) == 0) CHECK(l.find(mw.desc->params[0].description) != std::string::npos);
   CHECK(longest_line(wide) > 100);
-  const std::string at80 = cli("COLUMNS=80", "describe madgwick");
-  CHECK(cli("env -u COLUMNS", "describe madgwick") == at80);
-  CHECK(cli("COLUMNS=abc", "describe madgwick") == at80);  // not a width: ignored
+  const std::string unlimited = cli("COLUMNS=100000", "describe madgwick");
+  CHECK(cli("env -u COLUMNS", "describe madgwick") == unlimited);
+  CHECK(cli("COLUMNS=abc", "describe madgwick") == unlimited);  // not a width: ignored
+  CHECK(unlimited != cli("COLUMNS=80", "describe madgwick"));
 }
 
 TEST_CASE("describe --json: the filter and every parameter as its descriptor says", "[cli][listing]") {
