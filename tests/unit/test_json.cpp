@@ -23,6 +23,10 @@ TEST_CASE("json: JSON's number grammar, no more", "[json]") {
 TEST_CASE("json: a text that is not JSON names the line where it stops", "[json]") {
   CHECK_THROWS_WITH(parse_json("{\n  \"a\": [1,\n", "x.json"), Contains("x.json:3: not valid JSON: "));
   CHECK_THROWS_WITH(parse_json("{\"a\": NaN}", "x.json"), Contains("x.json:1: not valid JSON"));
+  // A number beyond a double's range (found by fuzz_run_json: nlohmann throws out_of_range, not parse_error).
+  CHECK_THROWS_WITH(parse_json("{\"a\": 2.9e18446744073709551616}", "x.json"),
+                    Contains("x.json: not valid JSON: number overflow parsing '2.9e18446744073709551616'"));
+  CHECK_THROWS_WITH(parse_json_numbers_as_text("[1e99999999999999999999]", "t.json"), Contains("t.json"));
   CHECK_THROWS_WITH(read_json_file("/nonexistent/x.json"), "/nonexistent/x.json: cannot read");
 }
 

@@ -75,6 +75,8 @@ Json parse_json_numbers_as_text(const std::string &text, const std::string &wher
     Json::sax_parse(text, &sax);
   } catch (const Json::parse_error &e) {
     rethrow_parse_error(e, text, where);
+  } catch (const Json::exception &e) {  // e.g. out_of_range 406: a number too large for a double
+    throw Error(where + ": not valid JSON: " + detail(e.what()));
   }
   return j;
 }
@@ -88,6 +90,8 @@ Json parse_json(const std::string &text, const std::string &where) {
     return Json::parse(text);
   } catch (const Json::parse_error &e) {
     rethrow_parse_error(e, text, where);
+  } catch (const Json::exception &e) {  // e.g. out_of_range 406: a number too large for a double
+    throw Error(where + ": not valid JSON: " + detail(e.what()));
   }
 }
 
