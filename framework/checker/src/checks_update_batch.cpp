@@ -108,15 +108,15 @@ void null_outputs(const Batch &b) {
   require_same(tail, wtail, b.s, half, b.bits, "after update_batch with outputs NULL, the continuation differs");
 }
 
-// Stops at the first error with *processed = its index; the state is as after the samples before it.
-void stops_at_an_error(const Batch &b) {
-  const uint32_t k = 40;
-  std::vector<att_sample> bad(b.s.begin(), b.s.begin() + 80);
+// update_batch from a fresh initialize() over the first 80 samples with sample k's time repeated: it must
+// stop there with ATT_E_TIME and *processed = k. Returns the outputs it wrote.
+std::vector<att_output> batch_stopped_at(Instance &f, const std::vector<att_sample> &s, uint32_t k) {
+  std::vector<att_sample> bad(s.begin(), s.begin() + 80);
   bad[k].t_ns = bad[k - 1].t_ns;
-  b.f.init();
+  f.init();
   std::vector<att_output> outs(bad.size(), make_output());
   uint32_t done = 999;
-  att_filter *raw = b.f.raw();
+  att_filter *raw = f.raw();
   const att_result r = raw->update_batch(raw, bad.data(), static_cast<uint32_t>(bad.size()), sizeof(att_sample),
                                          outs.data(), sizeof(att_output), &done);
   if (r != ATT_E_TIME)
@@ -125,6 +125,13 @@ void stops_at_an_error(const Batch &b) {
   if (done != k)
     fail("update_batch stopped by the sample at index " + std::to_string(k) + " reported " + std::to_string(done) +
          " processed");
+  return outs;
+}
+
+// Stops at the first error with *processed = its index; the state is as after the samples before it.
+void stops_at_an_error(const Batch &b) {
+  const uint32_t k = 40;
+  const std::vector<att_output> outs = batch_stopped_at(b.f, b.s, k);
   Run got;
   got.out.assign(outs.begin(), outs.begin() + k);
   got.rc.assign(b.want.rc.begin(), b.want.rc.begin() + k);
@@ -172,27 +179,16 @@ std::string check_whole_batch(Instance &f, const std::vector<att_sample> &s, boo
   larger_structs(b);
   // Stops at an error; the samples before it are what a batch of them alone gives.
   const uint32_t k = 40;
-  std::vector<att_sample> bad(s.begin(), s.begin() + 80);
-  bad[k].t_ns = bad[k - 1].t_ns;
-  f.init();
-  std::vector<att_output> outs(bad.size(), make_output());
-  uint32_t done = 999;
-  att_filter *raw = f.raw();
-  const att_result r = raw->update_batch(raw, bad.data(), static_cast<uint32_t>(bad.size()), sizeof(att_sample),
-                                         outs.data(), sizeof(att_output), &done);
-  if (r != ATT_E_TIME)
-    fail("update_batch with a repeated t_ns at index " + std::to_string(k) + " returned " + code(r) +
-         ", expected ATT_E_TIME");
-  if (done != k)
-    fail("update_batch stopped by the sample at index " + std::to_string(k) + " reported " + std::to_string(done) +
-         " processed");
+  const std::vector<att_output> outs = batch_stopped_at(f, s, k);
   const std::vector<att_sample> head(s.begin(), s.begin() + k);
-  Run got = whole(head);
+  const Run want = whole(head);
+  Run got = want;
   got.out.assign(outs.begin(), outs.begin() + k);
-  require_same(got, whole(head), head, 0, bits,
+  require_same(got, want, head, 0, bits,
                "update_batch stopped at an error: its outputs differ from a batch of the samples before it");
   f.init();
-  done = 0;
+  uint32_t done = 0;
+  att_filter *raw = f.raw();
   if (raw->update_batch(raw, s.data(), n, sizeof(att_sample), nullptr, sizeof(att_output), &done) < 0 || done != n)
     fail("update_batch with outputs NULL failed after " + std::to_string(done) + " samples: " + f.error());
   no_samples(b);
