@@ -670,3 +670,20 @@ TEST_CASE("calibration: calibration-set YAML errors name the place", "[calibrati
              Catch::Contains("finite"));
   CHECK_THAT(error_of([] { calibration_set_from_yaml("gyroscope: [1, 2\n", "c"); }), Catch::Contains("c:"));
 }
+
+// A name must read back as the same bytes after to_yaml: printable UTF-8 only. Found by fuzz_calibration_set:
+// yaml-cpp writes a noncharacter (U+FFFF) as it is and reads it back as U+FFFD.
+TEST_CASE("calibration: a set name that would not read back is refused, naming the field", "[calibration][yaml][errors]") {
+  for (const char *name : {"\\uFFFF", "\\uFFFE", "\\uFDD0", "\\uFDEF", "\\U0001FFFF", "\\U0010FFFE", "\\u0085", "\\x01"}) {
+    INFO(name);
+    const std::string text = std::string("name: \"a") + name + "b\"\n";
+    CHECK_THAT(error_of([&] { calibration_set_from_yaml(text, "cal.yaml"); }),
+               Catch::Contains("cal.yaml:1:7") && Catch::Contains("name") && Catch::Contains("printable UTF-8"));
+  }
+  // The neighbours of the noncharacters, and the other planes, are text: each reads back as the same bytes.
+  for (const char *name : {"\\uFDCF", "\\uFDF0", "\\uFFFD", "\\uFEFF", "\\U0001FFFD", "\\U0001F600", "\\u00A0", "\\u2028"}) {
+    INFO(name);
+    const CalibrationSet set = calibration_set_from_yaml(std::string("name: \"a") + name + "b\"\n", "cal.yaml");
+    CHECK(calibration_set_from_yaml(to_yaml(set), "round trip").name == set.name);
+  }
+}

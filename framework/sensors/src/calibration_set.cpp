@@ -21,7 +21,9 @@ namespace {
 const char *const kSensors[] = {"accelerometer", "gyroscope", "magnetometer"};
 
 // Whether `s` is well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, at most U+10FFFF) without C0
-// control characters other than tab: the text a name can be written back as and read to the same bytes.
+// or C1 control characters other than tab and without Unicode noncharacters (U+FDD0..U+FDEF and the last two
+// code points of every plane, U+xxFFFE and U+xxFFFF): the text a name can be written back as and read to the
+// same bytes. yaml-cpp writes a noncharacter as it is but reads it back as U+FFFD.
 bool printable_utf8(const std::string &s) {
   std::size_t i = 0;
   while (i < s.size()) {
@@ -54,6 +56,7 @@ bool printable_utf8(const std::string &s) {
     }
     const uint32_t min_cp = len == 2 ? 0x80u : len == 3 ? 0x800u : 0x10000u;
     if (cp < min_cp || cp > 0x10ffffu || (cp >= 0xd800u && cp <= 0xdfffu) || (cp >= 0x80u && cp < 0xa0u)) return false;
+    if ((cp >= 0xfdd0u && cp <= 0xfdefu) || (cp & 0xfffeu) == 0xfffeu) return false;  // noncharacters
     i += len;
   }
   return true;
