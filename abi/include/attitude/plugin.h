@@ -54,8 +54,15 @@
 extern "C" {
 #endif
 
-/* Incremented for every additive revision of this header; never reused. */
+/* The interface version the host and the plugin negotiate (attitude_negotiate). Incremented when a struct
+ * or a function table of this header grows (fields or slots appended); never reused. */
 #define ATT_INTERFACE_VERSION 1u
+/* The revision of this header within its interface version. Incremented for an addition that changes no
+ * layout and needs no negotiation (a capability bit, a sample flag, a result code), so that code can
+ * require it at compile time: #if ATT_HEADER_REVISION >= 2. Never reused.
+ *   1: the interface version 1 release (that header does not define ATT_HEADER_REVISION).
+ *   2: ATT_CAP_NON_CAUSAL. */
+#define ATT_HEADER_REVISION 2u
 /* The only symbol a plugin exports (an att_negotiate_fn). */
 #define ATT_ENTRY_SYMBOL "attitude_negotiate"
 
@@ -154,8 +161,9 @@ typedef struct att_param_desc {
 /* Not causal (e.g. a smoother): an output may depend on later samples of the same update_batch() call
  * (update() is a one-sample batch). The host hands such a filter the whole recording in one update_batch()
  * call, never runs it inside a per-sample wrapper such as its magnetometer gate, and scores it apart from
- * the causal filters. A bit, not a layout change: ATT_INTERFACE_VERSION stays; a host that does not know
- * the bit still runs the filter correctly through the v1 calls, each batch smoothed on its own. */
+ * the causal filters. Header revision 2: a bit, not a layout change, so ATT_INTERFACE_VERSION stays; a
+ * host that does not know the bit still runs the filter correctly through the v1 calls, each batch
+ * smoothed on its own. */
 #define ATT_CAP_NON_CAUSAL ATT_CAP(10)
 
 /* Static description of one filter. Owned by the plugin, valid until deinit() returns. */
