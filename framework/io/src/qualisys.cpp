@@ -149,47 +149,37 @@ std::size_t MocapRecording::bad_frames() const {
   return n;
 }
 
-MocapRecording read_qualisys(const std::string &path, const std::string &variable, std::size_t body) {
-  check_mat5_file(path);  // what libmatio would be asked to allocate, bounded before it reads anything
-  MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
-  if (!mat) throw Error(path + ": cannot open as a MATLAB file (missing, unreadable or not a .mat file)");
+namespace {
 
-  // Which struct.
-  std::string name = variable;
-  if (name.empty()) {
-    std::vector<std::string> structs;
-    while (true) {
-      VarPtr info(Mat_VarReadNextInfo(mat.get()));
-      if (!info) break;
-      if (info->class_type == MAT_C_STRUCT && info->name) structs.emplace_back(info->name);
-    }
-    if (structs.empty()) throw Error(path + ": no struct variable (expected the QTM export struct)");
-    if (structs.size() == 1) {
-      name = structs.front();
-    } else {
-      const std::string stem = fs::path(path).stem().string();
-      for (const auto &s : structs)
-        if (iequals(s, stem)) name = s;
-      if (name.empty())
-        throw Error(path + ": " + std::to_string(structs.size()) + " struct variables and none is named '" + stem +
-                    "': name the variable to read");
-    }
+// The name of the QTM export struct: `variable` if given, else the file's only struct, else the struct named
+// as the file (case-insensitive).
+std::string export_struct_name(mat_t *mat, const std::string &path, const std::string &variable) {
+  if (!variable.empty()) return variable;
+  std::vector<std::string> structs;
+  while (true) {
+    VarPtr info(Mat_VarReadNextInfo(mat));
+    if (!info) break;
+    if (info->class_type == MAT_C_STRUCT && info->name) structs.emplace_back(info->name);
   }
-  const std::string what = path + ": variable '" + name + "'";
-  VarPtr sv(Mat_VarRead(mat.get(), name.c_str()));
-  if (!sv) throw Error(what + ": missing or unreadable");
-  if (sv->class_type != MAT_C_STRUCT || numel(sv.get()) != 1)
-    throw Error(what + ": expected a 1x1 struct (QTM export), got class " + std::to_string(sv->class_type) + " of shape " +
-                dims_text(sv.get()));
+  if (structs.empty()) throw Error(path + ": no struct variable (expected the QTM export struct)");
+  if (structs.size() == 1) return structs.front();
+  const std::string stem = fs::path(path).stem().string();
+  std::string name;
+  for (const auto &s : structs)
+    if (iequals(s, stem)) name = s;
+  if (name.empty())
+    throw Error(path + ": " + std::to_string(structs.size()) + " struct variables and none is named '" + stem +
+                "': name the variable to read");
+  return name;
+}
 
-  MocapRecording m;
-  m.name = name;
-  m.path = path;
-  m.file = text_field(sv.get(), "File");
-  m.timestamp = text_field(sv.get(), "Timestamp");
-  m.start_frame = scalar_field(sv.get(), "StartFrame", what);
-  const double frames = scalar_field(sv.get(), "Frames", what);
-  m.frame_rate_hz = scalar_field(sv.get(), "FrameRate", what);
+// The export's scalar fields: File, Timestamp, StartFrame, Frames and FrameRate, each checked.
+void read_export_header(const matvar_t *sv, const std::string &what, MocapRecording &m) {
+  m.file = text_field(sv, "File");
+  m.timestamp = text_field(sv, "Timestamp");
+  m.start_frame = scalar_field(sv, "StartFrame", what);
+  const double frames = scalar_field(sv, "Frames", what);
+  m.frame_rate_hz = scalar_field(sv, "FrameRate", what);
   // A motion-capture system's frame rate: 1 Hz to 10 kHz (the TyrEx recordings' is 100 or 150 Hz).
   if (!std::isfinite(m.frame_rate_hz) || m.frame_rate_hz < 1.0 || m.frame_rate_hz > 1e4) {
     char buf[32];
@@ -200,39 +190,32 @@ MocapRecording read_qualisys(const std::string &path, const std::string &variabl
   if (!std::isfinite(frames) || frames < 0.0 || frames != std::floor(frames) || frames > 4294967296.0)
     throw Error(what + ".Frames: " + std::to_string(frames) + ", expected a non-negative integer up to 2^32");
   m.frames = static_cast<std::size_t>(frames);
+}
 
-  const std::string rb_what = what + ".RigidBodies";
-  const matvar_t *rb = field(sv.get(), "RigidBodies", what);
-  if (rb->class_type != MAT_C_STRUCT || numel(rb) != 1) throw Error(rb_what + ": expected a 1x1 struct");
-  if (const matvar_t *names = struct_field(rb, "Name")) {
-    if (names->class_type == MAT_C_CELL) {
-      // A cell's data is its elements' matvar_t pointers (checked against nbytes, as for struct fields).
-      if (body < numel(names) && names->data && names->nbytes / sizeof(matvar_t *) > body)
-        m.body = char_text(static_cast<matvar_t *const *>(names->data)[body]);
-    } else {
-      m.body = char_text(names);
-    }
-  }
-  std::size_t n_rot = 0, n_pos = 0;
-  const std::vector<double> rot = per_frame(field(rb, "Rotations", rb_what), 9, body, n_rot, rb_what + ".Rotations");
-  std::vector<double> pos;
-  if (struct_field(rb, "Positions")) {
-    pos = per_frame(field(rb, "Positions", rb_what), 3, body, n_pos, rb_what + ".Positions");
-    if (n_pos != n_rot)
-      throw Error(rb_what + ".Positions: " + std::to_string(n_pos) + " frames, Rotations has " + std::to_string(n_rot));
-  }
-  if (n_rot != m.frames)
-    throw Error(rb_what + ".Rotations: " + std::to_string(n_rot) + " frames, but field Frames says " + std::to_string(m.frames));
+// RigidBodies.Name of body `body` (a cell of names, or one name), empty if the file has none.
+std::string rigid_body_name(const matvar_t *rb, std::size_t body) {
+  const matvar_t *names = struct_field(rb, "Name");
+  if (!names) return {};
+  if (names->class_type != MAT_C_CELL) return char_text(names);
+  // A cell's data is its elements' matvar_t pointers (checked against nbytes, as for struct fields).
+  if (body < numel(names) && names->data && names->nbytes / sizeof(matvar_t *) > body)
+    return char_text(static_cast<matvar_t *const *>(names->data)[body]);
+  return {};
+}
 
+// The attitude (and, when `pos` is not empty, the position) of frame i at t = i / frame rate: rotation
+// matrices that are not finite count as nan_frames, those that are not rotations (|R^T R - I| > 1e-3 or
+// det <= 0) as invalid_frames, both NaN quaternions; positions from mm to m.
+void frames_to_streams(const std::vector<double> &rot, const std::vector<double> &pos, std::size_t n, MocapRecording &m) {
   m.attitude.name = "mocap attitude";
   m.position.name = "mocap position";
-  m.attitude.t.resize(n_rot);
-  m.attitude.q.resize(n_rot);
+  m.attitude.t.resize(n);
+  m.attitude.q.resize(n);
   if (!pos.empty()) {
-    m.position.t.resize(n_rot);
-    m.position.v.resize(n_rot);
+    m.position.t.resize(n);
+    m.position.v.resize(n);
   }
-  for (std::size_t i = 0; i < n_rot; ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) / m.frame_rate_hz;
     m.attitude.t[i] = t;
     Mat3 R;
@@ -256,6 +239,43 @@ MocapRecording read_qualisys(const std::string &path, const std::string &variabl
       m.position.v[i] = Vec3(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]) / 1000.0;  // mm -> m
     }
   }
+}
+
+}  // namespace
+
+MocapRecording read_qualisys(const std::string &path, const std::string &variable, std::size_t body) {
+  check_mat5_file(path);  // what libmatio would be asked to allocate, bounded before it reads anything
+  MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  if (!mat) throw Error(path + ": cannot open as a MATLAB file (missing, unreadable or not a .mat file)");
+
+  const std::string name = export_struct_name(mat.get(), path, variable);
+  const std::string what = path + ": variable '" + name + "'";
+  VarPtr sv(Mat_VarRead(mat.get(), name.c_str()));
+  if (!sv) throw Error(what + ": missing or unreadable");
+  if (sv->class_type != MAT_C_STRUCT || numel(sv.get()) != 1)
+    throw Error(what + ": expected a 1x1 struct (QTM export), got class " + std::to_string(sv->class_type) + " of shape " +
+                dims_text(sv.get()));
+
+  MocapRecording m;
+  m.name = name;
+  m.path = path;
+  read_export_header(sv.get(), what, m);
+
+  const std::string rb_what = what + ".RigidBodies";
+  const matvar_t *rb = field(sv.get(), "RigidBodies", what);
+  if (rb->class_type != MAT_C_STRUCT || numel(rb) != 1) throw Error(rb_what + ": expected a 1x1 struct");
+  m.body = rigid_body_name(rb, body);
+  std::size_t n_rot = 0, n_pos = 0;
+  const std::vector<double> rot = per_frame(field(rb, "Rotations", rb_what), 9, body, n_rot, rb_what + ".Rotations");
+  std::vector<double> pos;
+  if (struct_field(rb, "Positions")) {
+    pos = per_frame(field(rb, "Positions", rb_what), 3, body, n_pos, rb_what + ".Positions");
+    if (n_pos != n_rot)
+      throw Error(rb_what + ".Positions: " + std::to_string(n_pos) + " frames, Rotations has " + std::to_string(n_rot));
+  }
+  if (n_rot != m.frames)
+    throw Error(rb_what + ".Rotations: " + std::to_string(n_rot) + " frames, but field Frames says " + std::to_string(m.frames));
+  frames_to_streams(rot, pos, n_rot, m);
   remove_sign_jumps(m.attitude.q);
   return m;
 }
