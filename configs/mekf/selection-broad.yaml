@@ -14,7 +14,7 @@ inputs:
     fallback: ["${GRAPH_DIR}/../../datasets/broad/*.mat"]
 filters:
   - plugin: mekf
-    params: {acc_noise: [0.25, 0.5, 1], acc_inflation: [0.25, 0.5, 1], mag_noise: [7.5, 15, 30]}
+    params: {acc_noise: [0.5, 1, 1.5, 2, 3], acc_inflation: [0.25, 0.5, 1], mag_noise: [7.5, 15, 30, 60]}
   - plugin: vqf
 sinks:
   - type: metrics

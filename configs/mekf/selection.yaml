@@ -9,7 +9,7 @@ experiment: mekf-selection
 description: mekf's noise parameters, chosen in sample and cross-validated by user, against MichelObsF.
 filters:
   - plugin: mekf
-    params: {acc_noise: [0.25, 0.5, 1], acc_inflation: [0.25, 0.5, 1], mag_noise: [7.5, 15, 30]}
+    params: {acc_noise: [0.5, 1, 1.5, 2, 3], acc_inflation: [0.25, 0.5, 1], mag_noise: [7.5, 15, 30, 60]}
   - plugin: fourati
     name: MichelObsF
     params: {beta_mode: constant, beta: 0.3, k_acc: 2, k_mag: 1}

@@ -102,10 +102,13 @@
 //                  state is lost (e.g. a garbage rate was integrated): the filter re-initialises from that
 //                  sample (TRIAD), keeping the reference field and gravity (ATT_ST_RECOVERED).
 //   gyro_max       a reading beyond any MEMS gyro's range is skipped (ATT_ST_GYRO_SKIPPED).
-// The defaults are one parameter set tuned on the three BROAD trials (mean total RMSE 2.26°; changing any one
-// parameter by ±30% changes it by at most 0.17°), an "effective noise" set: e.g. acc_noise 0.5 m/s² and mag_noise
-// 15 uT describe the unmodelled errors of real motion, not the sensors' white noise. Android's own constants
-// are given with each parameter.
+// The defaults are an "effective noise" set: e.g. acc_noise 1 m/s² and mag_noise 15 uT describe the
+// unmodelled errors of real motion, not the sensors' white noise. They were tuned on three BROAD trials, then
+// acc_noise (0.5 before) was chosen by cross-validation on the smartphone development set (by user) and on
+// BROAD's 13 trials (alternate halves, by group): every BROAD fold and one of the two users choose 1 m/s²
+// (the other user 1.5, within 0.04°). acc_inflation and mag_noise do not carry over between the data sets and
+// stay as tuned (docs/results-selection.md, "mekf's noise parameters"). Android's own constants are given with
+// each parameter.
 //
 // Code: the propagation, the Kalman update with reset, the zero-rate and the tilt (accelerometer) updates are
 // in plugins/shared/attitude/error_state_core.hpp, shared with plugins/robust; this file holds the gyro hold,
@@ -207,7 +210,7 @@ class Mekf {
                           "gyro white-noise density sigma_v (angle random walk); Android: sqrt(1e-7)", sdk::kRuntime),
         sdk::real<Params>(3, "gyro_bias_rw", &Params::gyro_bias_rw, 2e-6, 0.0, 1.0, "rad/s^2/sqrt(Hz)",
                           "gyro bias random walk sigma_u; Android: sqrt(1e-12)", sdk::kRuntime),
-        sdk::real<Params>(4, "acc_noise", &Params::acc_noise, 0.5, 1e-6, 100.0, "m/s^2",
+        sdk::real<Params>(4, "acc_noise", &Params::acc_noise, 1.0, 1e-6, 100.0, "m/s^2",
                           "accelerometer noise sigma_a per axis at rest; Android: 0.015", sdk::kRuntime),
         sdk::enumeration<Params, Inflation>(5, "acc_inflation_model", &Params::acc_inflation_model, Inflation::kAndroid,
                                             {"android", "additive", "none"},

@@ -60,9 +60,9 @@ TEST_CASE("mekf on BROAD: the numbers of its default parameter set", "[broad][me
   struct Expect {
     double total, heading, inclination, incl_6d;
   };
-  const Expect expect[] = {{1.12631, 0.968839, 0.574404, 0.574403},
-                           {3.81482, 3.43914, 1.65108, 1.65107},
-                           {1.84438, 1.33322, 1.27449, 1.27449}};
+  const Expect expect[] = {{1.16872, 0.975685, 0.643395, 0.643393},
+                           {3.78934, 3.33665, 1.79636, 1.79636},
+                           {1.82334, 1.28621, 1.29239, 1.29239}};
   const double tol = 1e-3;
   double mean9 = 0, mean_vqf9 = 0;
   for (int i = 0; i < 3; ++i) {

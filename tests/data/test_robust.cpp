@@ -79,7 +79,7 @@ TEST_CASE("robust and every filter on BROAD, 9D and 6D", "[broad][robust]") {
     {"ekf",     {{2.238, 7.593, 4.761}, {2.115, 4.548, 2.952}, {0.730, 6.081, 3.736}, {0.666, 8.367, 4.765}}},
     {"renaudin", {{3.565, 11.356, 8.785}, {3.282, 7.899, 6.509}, {1.393, 8.167, 5.905}, {0.687, 12.872, 8.715}}},
     {"vqf",     {{1.986, 4.077, 4.042}, {1.893, 3.699, 3.858}, {0.599, 1.716, 1.206}, {0.599, 1.716, 1.206}}},
-    {"mekf",    {{1.126, 3.815, 1.844}, {0.969, 3.439, 1.333}, {0.574, 1.651, 1.274}, {0.574, 1.651, 1.274}}},
+    {"mekf",    {{1.169, 3.789, 1.823}, {0.976, 3.337, 1.286}, {0.643, 1.796, 1.292}, {0.643, 1.796, 1.292}}},
     {"robust",  {{1.544, 3.316, 2.190}, {1.271, 2.464, 1.357}, {0.876, 2.219, 1.718}, {0.876, 2.219, 1.718}}},
   };
   // clang-format on
@@ -139,7 +139,7 @@ TEST_CASE("robust and the filters outside the benchmark on the six phone recordi
   const std::map<std::string, std::map<std::string, double>> expect = {
     {"robust", {{"Thibaud_Nexus5_Dist_Texting", 6.654}, {"Thibaud_Nexus5_NoDist_BackPocket", 3.585}, {"Thibaud_Nexus5_NoDist_Phoning", 2.603}, {"Thibaud_Nexus5_NoDist_Swinging", 3.258}, {"Thibaud_Nexus5_NoDist_Texting", 1.770}, {"Thibaud_iPhone5_NoDist_Texting", 2.395}}},
     {"vqf", {{"Thibaud_Nexus5_Dist_Texting", 4.95419}, {"Thibaud_Nexus5_NoDist_BackPocket", 5.42191}, {"Thibaud_Nexus5_NoDist_Phoning", 3.86615}, {"Thibaud_Nexus5_NoDist_Swinging", 5.01127}, {"Thibaud_Nexus5_NoDist_Texting", 3.3702}, {"Thibaud_iPhone5_NoDist_Texting", 5.27613}}},
-    {"mekf", {{"Thibaud_Nexus5_Dist_Texting", 12.7326}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.70287}, {"Thibaud_Nexus5_NoDist_Phoning", 4.1727}, {"Thibaud_Nexus5_NoDist_Swinging", 5.13943}, {"Thibaud_Nexus5_NoDist_Texting", 4.28552}, {"Thibaud_iPhone5_NoDist_Texting", 4.38709}}},
+    {"mekf", {{"Thibaud_Nexus5_Dist_Texting", 12.3492}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.04068}, {"Thibaud_Nexus5_NoDist_Phoning", 4.08831}, {"Thibaud_Nexus5_NoDist_Swinging", 4.02715}, {"Thibaud_Nexus5_NoDist_Texting", 4.12154}, {"Thibaud_iPhone5_NoDist_Texting", 3.97950}}},
     {"martin", {{"Thibaud_Nexus5_Dist_Texting", 18.279}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.139}, {"Thibaud_Nexus5_NoDist_Phoning", 3.839}, {"Thibaud_Nexus5_NoDist_Swinging", 7.538}, {"Thibaud_Nexus5_NoDist_Texting", 3.531}, {"Thibaud_iPhone5_NoDist_Texting", 4.283}}},
     {"triad", {{"Thibaud_Nexus5_Dist_Texting", 27.721}, {"Thibaud_Nexus5_NoDist_BackPocket", 21.313}, {"Thibaud_Nexus5_NoDist_Phoning", 10.629}, {"Thibaud_Nexus5_NoDist_Swinging", 45.728}, {"Thibaud_Nexus5_NoDist_Texting", 9.621}, {"Thibaud_iPhone5_NoDist_Texting", 10.124}}},
     {"gyro", {{"Thibaud_Nexus5_Dist_Texting", 6.605}, {"Thibaud_Nexus5_NoDist_BackPocket", 23.243}, {"Thibaud_Nexus5_NoDist_Phoning", 19.801}, {"Thibaud_Nexus5_NoDist_Swinging", 8.921}, {"Thibaud_Nexus5_NoDist_Texting", 20.579}, {"Thibaud_iPhone5_NoDist_Texting", 15.020}}},

@@ -124,15 +124,16 @@ void check_cases(const std::vector<Case> &cases) {
 }  // namespace
 
 TEST_CASE("mekf's outputs are bitwise those recorded before the shared error-state core", "[mekf][pinned]") {
+  // Recorded with acc_noise 0.5 m/s², the default of the time (now 1, chosen by cross-validation).
   // clang-format off
   check_cases({
-    {"mekf synthetic ENU", "mekf", {}, ATT_FRAME_ENU, false, 0x79b9e90ef2e09a3aull},
-    {"mekf synthetic NED", "mekf", {}, ATT_FRAME_NED, false, 0xc94f253e8c8ee322ull},
-    {"mekf synthetic 6axis", "mekf", {{"mode", 1.0}}, ATT_FRAME_ENU, false, 0xcffddcf24209f6e4ull},
+    {"mekf synthetic ENU", "mekf", {{"acc_noise", 0.5}}, ATT_FRAME_ENU, false, 0x79b9e90ef2e09a3aull},
+    {"mekf synthetic NED", "mekf", {{"acc_noise", 0.5}}, ATT_FRAME_NED, false, 0xc94f253e8c8ee322ull},
+    {"mekf synthetic 6axis", "mekf", {{"mode", 1.0}, {"acc_noise", 0.5}}, ATT_FRAME_ENU, false, 0xcffddcf24209f6e4ull},
     {"mekf synthetic optimal gain, gate, additive", "mekf",
      {{"mag_heading_only", 0.0}, {"mag_gate", 3.0}, {"acc_inflation_model", 1.0}, {"acc_lowpass", 0.0},
-      {"mag_norm_tol", 0.2}, {"mag_dip_tol", 0.2}}, ATT_FRAME_ENU, false, 0x619b0e5863fb4620ull},
-    {"mekf BROAD 01", "mekf", {}, ATT_FRAME_ENU, true, 0xb98923fd1180d4d0ull},
+      {"mag_norm_tol", 0.2}, {"mag_dip_tol", 0.2}, {"acc_noise", 0.5}}, ATT_FRAME_ENU, false, 0x619b0e5863fb4620ull},
+    {"mekf BROAD 01", "mekf", {{"acc_noise", 0.5}}, ATT_FRAME_ENU, true, 0xb98923fd1180d4d0ull},
   });
   // clang-format on
 }
