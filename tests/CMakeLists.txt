@@ -28,10 +28,16 @@ target_compile_definitions(attitude_test_support PUBLIC
   ATTITUDE_CLI="$<TARGET_FILE:attitude>")
 
 
+# A long BROAD recording (a trial tiled) and a child's peak memory: the memory test and benchmark
+# (docs/streaming.md).
+add_library(attitude_long_broad STATIC support/long_broad.cpp support/peak_memory.cpp)
+target_include_directories(attitude_long_broad PUBLIC support)
+target_link_libraries(attitude_long_broad PUBLIC attitude_framework PRIVATE PkgConfig::MATIO attitude_warnings)
+
 file(GLOB _unit_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 # The unit tests run the plugin checker in process, with its allocation counter.
 add_executable(attitude_unit_tests support/main_unit.cpp ${_unit_sources} $<TARGET_OBJECTS:attitude_alloc_counter>)
-target_link_libraries(attitude_unit_tests PRIVATE attitude_test_support attitude_checker attitude_warnings yaml-cpp
+target_link_libraries(attitude_unit_tests PRIVATE attitude_test_support attitude_checker attitude_warnings yaml-cpp attitude_long_broad
   PkgConfig::MATIO ZLIB::ZLIB SQLite::SQLite3 nlohmann_json::nlohmann_json)
 # test_sdk_helpers.cpp includes the plugin SDK headers.
 target_link_libraries(attitude_unit_tests PRIVATE attitude_plugin_sdk)
