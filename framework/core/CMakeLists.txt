@@ -10,6 +10,7 @@ add_library(attitude_core STATIC
   src/path_nocase.cpp
   src/recording.cpp
   src/rotation.cpp
+  src/sample_source.cpp
   src/sha256.cpp
   src/text_fields.cpp
   src/stream.cpp

@@ -3,6 +3,8 @@
 # a header of an area it does not link is not on its include path).
 add_library(attitude_io STATIC
   src/broad.cpp
+  src/broad_packed.cpp
+  src/packed_columns.cpp
   src/mat5_check.cpp
   src/mat_file.cpp
   src/output_files.cpp

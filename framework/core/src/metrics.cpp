@@ -1,5 +1,5 @@
+#include <algorithm>
 #include <attitude/core/metrics.hpp>
-
 #include <cmath>
 
 namespace attitude {
@@ -12,43 +12,57 @@ void RunningStats::add(double x) {
   sumsq_ += x * x;
 }
 
-double RunningStats::stddev() const { return n_ > 1 ? std::sqrt(m2_ / static_cast<double>(n_ - 1)) : 0.0; }
-double RunningStats::rms() const { return n_ ? std::sqrt(sumsq_ / static_cast<double>(n_)) : 0.0; }
+double RunningStats::stddev() const {
+  return n_ > 1 ? std::sqrt(m2_ / static_cast<double>(n_ - 1)) : 0.0;
+}
+double RunningStats::rms() const {
+  return n_ ? std::sqrt(sumsq_ / static_cast<double>(n_)) : 0.0;
+}
+
+void ScoreSum::add_pair(const Quat &q, const Quat &g, const double *truth_norm) {
+  constexpr double deg = 180.0 / M_PI;
+  if (!is_finite(q) || !is_finite(g)) return;
+  const BroadError b = broad_error(q, g);
+  tot_.add(b.total * deg);
+  head_.add(b.heading * deg);
+  incl_.add(b.inclination * deg);
+  qd_.add((truth_norm ? qad_scaled(q, g, *truth_norm) : qad(q, g)) * deg);
+  const Euler e = euler_zyx(q), t = euler_zyx(g);
+  yaw_.add(std::fabs(wrap_pi(e.yaw - t.yaw)) * deg);
+  pitch_.add(std::fabs(wrap_pi(e.pitch - t.pitch)) * deg);
+  roll_.add(std::fabs(wrap_pi(e.roll - t.roll)) * deg);
+}
+
+void ScoreSum::add(std::size_t i, const Quat &q, const Quat &g, const std::vector<uint8_t> &mask,
+                   const std::vector<double> &truth_norm) {
+  if (!mask.empty() && (i >= mask.size() || !mask[i])) return;
+  add_pair(q, g, i < truth_norm.size() ? &truth_norm[i] : nullptr);
+}
+
+Scores ScoreSum::scores() const {
+  Scores s;
+  s.n = tot_.count();
+  s.total_rmse = tot_.rms();
+  s.heading_rmse = head_.rms();
+  s.inclination_rmse = incl_.rms();
+  s.qad_mean = qd_.mean();
+  s.qad_std = qd_.stddev();
+  s.qad_rmse = qd_.rms();
+  s.yaw_mean = yaw_.mean();
+  s.yaw_std = yaw_.stddev();
+  s.pitch_mean = pitch_.mean();
+  s.pitch_std = pitch_.stddev();
+  s.roll_mean = roll_.mean();
+  s.roll_std = roll_.stddev();
+  return s;
+}
 
 Scores score(const std::vector<Quat> &est, const std::vector<Quat> &truth, const std::vector<uint8_t> &mask,
              const std::vector<double> &truth_norm) {
-  constexpr double deg = 180.0 / M_PI;
-  RunningStats tot, head, incl, qd, yaw, pitch, roll;
+  ScoreSum sum;
   const std::size_t n = std::min(est.size(), truth.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!mask.empty() && (i >= mask.size() || !mask[i])) continue;
-    const Quat &q = est[i], &g = truth[i];
-    if (!is_finite(q) || !is_finite(g)) continue;
-    const BroadError b = broad_error(q, g);
-    tot.add(b.total * deg);
-    head.add(b.heading * deg);
-    incl.add(b.inclination * deg);
-    qd.add((i < truth_norm.size() ? qad_scaled(q, g, truth_norm[i]) : qad(q, g)) * deg);
-    const Euler e = euler_zyx(q), t = euler_zyx(g);
-    yaw.add(std::fabs(wrap_pi(e.yaw - t.yaw)) * deg);
-    pitch.add(std::fabs(wrap_pi(e.pitch - t.pitch)) * deg);
-    roll.add(std::fabs(wrap_pi(e.roll - t.roll)) * deg);
-  }
-  Scores s;
-  s.n = tot.count();
-  s.total_rmse = tot.rms();
-  s.heading_rmse = head.rms();
-  s.inclination_rmse = incl.rms();
-  s.qad_mean = qd.mean();
-  s.qad_std = qd.stddev();
-  s.qad_rmse = qd.rms();
-  s.yaw_mean = yaw.mean();
-  s.yaw_std = yaw.stddev();
-  s.pitch_mean = pitch.mean();
-  s.pitch_std = pitch.stddev();
-  s.roll_mean = roll.mean();
-  s.roll_std = roll.stddev();
-  return s;
+  for (std::size_t i = 0; i < n; ++i) sum.add(i, est[i], truth[i], mask, truth_norm);
+  return sum.scores();
 }
 
 const std::vector<MetricInfo> &metric_catalog() {

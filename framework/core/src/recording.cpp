@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/recording.hpp>
 
@@ -15,7 +16,9 @@ att_sample make_sample(int64_t t_ns) {
 }
 
 void check_recording(const Recording &r) {
-  const std::size_t n = r.samples.size();
+  const std::size_t n = r.size();
+  if (r.stream && (!r.samples.empty() || !r.truth.empty()))
+    throw Error(r.name + ": samples both packed and in the recording's vectors");
   if (!r.truth.empty() && r.truth.size() != n)
     throw Error(r.name + ": " + std::to_string(r.truth.size()) + " ground-truth rows for " + std::to_string(n) +
                 " samples");
@@ -28,6 +31,20 @@ void check_recording(const Recording &r) {
   if (!r.truth_norm.empty() && r.truth_norm.size() != n)
     throw Error(r.name + ": " + std::to_string(r.truth_norm.size()) + " truth norms for " + std::to_string(n) +
                 " samples");
+  if (r.stream) {  // its times, block by block
+    std::vector<att_sample> block(std::min<std::size_t>(n, 4096));
+    int64_t last = 0;
+    for (std::size_t i = 0; i < n; i += block.size()) {
+      const std::size_t len = std::min(block.size(), n - i);
+      r.stream->read(i, len, block.data(), nullptr);
+      for (std::size_t k = 0; k < len; ++k) {
+        if (i + k > 0 && block[k].t_ns <= last)
+          throw Error(r.name + ": sample " + std::to_string(i + k) + ": time does not increase");
+        last = block[k].t_ns;
+      }
+    }
+    return;
+  }
   for (std::size_t i = 1; i < n; ++i)
     if (r.samples[i].t_ns <= r.samples[i - 1].t_ns)
       throw Error(r.name + ": sample " + std::to_string(i) + ": time does not increase");

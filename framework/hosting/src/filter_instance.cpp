@@ -1,11 +1,10 @@
+#include <algorithm>
 #include <attitude/core/error.hpp>
 #include <attitude/core/number_text.hpp>
 #include <attitude/hosting/filter_instance.hpp>
+#include <attitude/hosting/param_text.hpp>
 #include <attitude/hosting/plugin_call.hpp>
 #include <attitude/hosting/sample_guard.hpp>
-#include <attitude/hosting/param_text.hpp>
-
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -14,17 +13,28 @@ namespace attitude {
 
 const char *result_name(att_result r) {
   switch (r) {
-    case ATT_OK: return "ATT_OK";
-    case ATT_W_SAMPLE_IGNORED: return "ATT_W_SAMPLE_IGNORED";
-    case ATT_E_INVALID_ARG: return "ATT_E_INVALID_ARG";
-    case ATT_E_UNSUPPORTED: return "ATT_E_UNSUPPORTED";
-    case ATT_E_BAD_STATE: return "ATT_E_BAD_STATE";
-    case ATT_E_OUT_OF_RANGE: return "ATT_E_OUT_OF_RANGE";
-    case ATT_E_NUMERIC: return "ATT_E_NUMERIC";
-    case ATT_E_NO_MEMORY: return "ATT_E_NO_MEMORY";
-    case ATT_E_INTERNAL: return "ATT_E_INTERNAL";
-    case ATT_E_TIME: return "ATT_E_TIME";
-    default: return r < 0 ? "unknown error" : "unknown warning";
+    case ATT_OK:
+      return "ATT_OK";
+    case ATT_W_SAMPLE_IGNORED:
+      return "ATT_W_SAMPLE_IGNORED";
+    case ATT_E_INVALID_ARG:
+      return "ATT_E_INVALID_ARG";
+    case ATT_E_UNSUPPORTED:
+      return "ATT_E_UNSUPPORTED";
+    case ATT_E_BAD_STATE:
+      return "ATT_E_BAD_STATE";
+    case ATT_E_OUT_OF_RANGE:
+      return "ATT_E_OUT_OF_RANGE";
+    case ATT_E_NUMERIC:
+      return "ATT_E_NUMERIC";
+    case ATT_E_NO_MEMORY:
+      return "ATT_E_NO_MEMORY";
+    case ATT_E_INTERNAL:
+      return "ATT_E_INTERNAL";
+    case ATT_E_TIME:
+      return "ATT_E_TIME";
+    default:
+      return r < 0 ? "unknown error" : "unknown warning";
   }
 }
 
@@ -271,43 +281,91 @@ FilterInstance::RunStatus FilterInstance::run_block(const att_sample *samples, s
 FilterInstance::RunStatus FilterInstance::run(const std::vector<att_sample> &samples, std::vector<att_output> &outputs,
                                               std::size_t block, double timeout_s) {
   outputs.assign(samples.size(), make_output());
+  return run_blocks(
+      samples.size(), [&](std::size_t i, std::size_t) { return &samples[i]; }, block, timeout_s,
+      [&](std::size_t i, std::size_t) { return &outputs[i]; }, [](std::size_t, std::size_t) {});
+}
+
+namespace {
+
+// run_each's outputs: one block's, reused.
+struct OutputBuffer {
+  std::vector<att_output> out;
+  att_output *block(std::size_t n) {
+    if (out.size() < n) out.resize(n);
+    std::fill(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n), make_output());
+    return out.data();
+  }
+};
+
+}  // namespace
+
+FilterInstance::RunStatus FilterInstance::run_each(const std::vector<att_sample> &samples, const OutputBlock &each,
+                                                   std::size_t block, double timeout_s) {
+  OutputBuffer buffer;
+  return run_blocks(
+      samples.size(), [&](std::size_t i, std::size_t) { return &samples[i]; }, block, timeout_s,
+      [&](std::size_t, std::size_t n) { return buffer.block(n); },
+      [&](std::size_t i, std::size_t n) { each(i, buffer.out.data(), n); });
+}
+
+FilterInstance::RunStatus FilterInstance::run_each(const SampleSource &source, const OutputBlock &each,
+                                                   std::size_t block, double timeout_s) {
+  OutputBuffer buffer;
+  std::vector<att_sample> in;
+  return run_blocks(
+      source.size(),
+      [&](std::size_t i, std::size_t n) {
+        if (in.size() < n) in.resize(n);
+        source.read(i, n, in.data(), nullptr);
+        return in.data();
+      },
+      block, timeout_s, [&](std::size_t, std::size_t n) { return buffer.block(n); },
+      [&](std::size_t i, std::size_t n) { each(i, buffer.out.data(), n); });
+}
+
+FilterInstance::RunStatus FilterInstance::run_blocks(
+    std::size_t total, const SamplesAt &in_at, std::size_t block, double timeout_s,
+    const std::function<att_output *(std::size_t, std::size_t)> &out_for,
+    const std::function<void(std::size_t, std::size_t)> &done) {
   if (block == 0) block = 1;
   // A non-causal filter's output depends on the later samples of its call: it gets them all in one.
   if (entry_.desc->capabilities & ATT_CAP_NON_CAUSAL) {
-    if (samples.size() > UINT32_MAX) {
+    if (total > UINT32_MAX) {
       RunStatus st;
       st.ok = false;
       st.code = ATT_E_INVALID_ARG;
       st.message = std::string(entry_.desc->id) + ": a non-causal filter takes the recording in one call, and " +
-                   std::to_string(samples.size()) + " samples are more than one update_batch() call can hold";
+                   std::to_string(total) + " samples are more than one update_batch() call can hold";
       return st;
     }
-    block = std::max<std::size_t>(samples.size(), 1);
+    block = std::max<std::size_t>(total, 1);
   }
-  const std::size_t n_block = std::min(block, std::max<std::size_t>(samples.size(), 1));
+  const std::size_t n_block = std::min(block, std::max<std::size_t>(total, 1));
   ReadOnlySamples input(n_block);  // the plugin reads each block from a read-only copy
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t i = 0;
   RunStatus st;
-  while (i < samples.size()) {
-    const std::size_t n = std::min(block, samples.size() - i);
-    const att_sample *in = input.load(&samples[i], n, entry_.desc->id);
-    st = run_block(in, n, &outputs[i], i);
+  while (i < total) {
+    const std::size_t n = std::min(block, total - i);
+    const att_sample *in = input.load(in_at(i, n), n, entry_.desc->id);
+    st = run_block(in, n, out_for(i, n), i);
     input.done();
     st.processed += i;
     if (!st.ok) return st;
+    done(i, n);
     i += n;
-    if (timeout_s > 0 && i < samples.size() &&
+    if (timeout_s > 0 && i < total &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s) {
       st.ok = false;
       st.processed = i;
       st.code = ATT_E_INTERNAL;
-      st.message = std::string(entry_.desc->id) + ": " + at_sample(i, samples[i]) + ": exceeded the time limit of " +
+      st.message = std::string(entry_.desc->id) + ": " + at_sample(i, *in_at(i, 1)) + ": exceeded the time limit of " +
                    std::to_string(timeout_s) + " s";
       return st;
     }
   }
-  st.processed = samples.size();
+  st.processed = total;
   return st;
 }
 

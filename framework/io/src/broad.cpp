@@ -8,8 +8,10 @@
 #include <filesystem>
 #include <limits>
 
+#include "broad_rows.hpp"
+
 namespace attitude {
-namespace {
+namespace broad_detail {
 
 namespace fs = std::filesystem;
 
@@ -70,7 +72,8 @@ void set_info(Recording &r) {
     const std::string g = std::string(group) + "_";
     if (n.compare(a + 1, g.size(), g) != 0) continue;
     std::string condition = n.substr(a + 1 + g.size());
-    if (condition.size() > 2 && (condition.substr(condition.size() - 2) == "_A" || condition.substr(condition.size() - 2) == "_B"))
+    if (condition.size() > 2 &&
+        (condition.substr(condition.size() - 2) == "_A" || condition.substr(condition.size() - 2) == "_B"))
       condition.resize(condition.size() - 2);
     r.info["group"] = group;
     if (!condition.empty()) r.info["condition"] = condition;
@@ -83,55 +86,112 @@ void check_finite_row(const double *v, std::size_t n, const std::string &what, s
       throw Error(what + ": row " + std::to_string(row + 1) + ": non-finite value (IMU data must be finite)");
 }
 
+}  // namespace broad_detail
+
+namespace {
+
+using namespace broad_detail;
+namespace fs = std::filesystem;
+
+// The first damaged row of a BROAD MAT file: the row, which check (0 = IMU values, 1 = ground truth, 2 =
+// movement: a row's checks in that order) and its message.
+struct RowProblem {
+  std::size_t row = SIZE_MAX;
+  int check = 0;
+  std::string message;
+  void note(std::size_t i, int c, std::string m) {
+    if (i < row || (i == row && c < check)) *this = RowProblem{i, c, std::move(m)};
+  }
+};
+
+// The ground truth of each row (stops at the first damaged one, noted in `problem`).
+std::vector<Quat> mat_truth(const MatMatrix &quat, const std::string &path, RowProblem &problem) {
+  std::vector<Quat> truth;
+  truth.reserve(quat.rows);
+  try {
+    for (std::size_t i = 0; i < quat.rows; ++i)
+      truth.push_back(truth_of(quat(i, 0), quat(i, 1), quat(i, 2), quat(i, 3),
+                               path + ": variable 'opt_quat': row " + std::to_string(i + 1)));
+  } catch (const Error &e) {
+    problem.note(truth.size(), 1, e.what());
+    truth.resize(quat.rows, nan_quat());
+  }
+  return truth;
+}
+
+std::vector<uint8_t> mat_mask(const MatMatrix &move, const std::string &path, RowProblem &problem) {
+  std::vector<uint8_t> mask(move.data.size(), 0);
+  for (std::size_t i = 0; i < move.data.size(); ++i) {
+    const double mv = move.data[i];
+    if (!(mv == 0.0 || mv == 1.0)) {
+      problem.note(i, 2,
+                   path + ": variable 'movement': value " + std::to_string(mv) + " at row " + std::to_string(i + 1) +
+                       ", expected 0 or 1");
+      break;
+    }
+    mask[i] = mv != 0.0 ? 1 : 0;
+  }
+  return mask;
+}
+
 }  // namespace
 
+// The variables are read one at a time, each released once its values are in the recording: the reading
+// holds the recording and one variable, not every variable at once (docs/streaming.md). The errors are
+// those of reading every variable first and then checking the rows in order.
 Recording read_broad_mat(const std::string &path) {
   const MatFile f(path);
-  const MatMatrix gyr = f.real_matrix("imu_gyr", 3), acc = f.real_matrix("imu_acc", 3),
-                  mag = f.real_matrix("imu_mag", 3);
-  const MatMatrix quat = f.real_matrix("opt_quat", 4);
-  const MatMatrix move = f.matrix("movement");
+  Recording r;
+  std::size_t n = 0;
+  std::vector<std::string> shape_errors;  // reported after every variable is read, as before
+  auto rows_of = [&](const MatMatrix &m, const char *name) {
+    if (m.rows == n) return true;
+    shape_errors.push_back(path + ": variable '" + name + "': " + std::to_string(m.rows) + " rows, expected " +
+                           std::to_string(n) + " (as imu_gyr)");
+    return false;
+  };
+  {
+    const MatMatrix gyr = f.real_matrix("imu_gyr", 3);
+    n = gyr.rows;
+    r.samples.resize(n, make_sample(0));
+    for (std::size_t i = 0; i < n; ++i) r.samples[i].gyro = {gyr(i, 0), gyr(i, 1), gyr(i, 2)};
+  }
+  for (const char *name : {"imu_acc", "imu_mag"}) {
+    const MatMatrix m = f.real_matrix(name, 3);
+    if (!rows_of(m, name)) continue;
+    const bool acc = name[4] == 'a';
+    for (std::size_t i = 0; i < n; ++i) (acc ? r.samples[i].accel : r.samples[i].mag) = {m(i, 0), m(i, 1), m(i, 2)};
+  }
+  RowProblem problem;
+  {
+    const MatMatrix quat = f.real_matrix("opt_quat", 4);
+    if (rows_of(quat, "opt_quat")) r.truth = mat_truth(quat, path, problem);
+  }
+  {
+    const MatMatrix move = f.matrix("movement");
+    if (move.rows * move.cols != n)
+      shape_errors.push_back(path + ": variable 'movement': " + std::to_string(move.rows * move.cols) +
+                             " values, expected " + std::to_string(n));
+    else
+      r.score_mask = mat_mask(move, path, problem);
+  }
   const double rate = f.scalar("sampling_rate");
   check_rate(rate, path + ": variable 'sampling_rate'");
-  const std::size_t n = gyr.rows;
-  auto same_rows = [&](const MatMatrix &m, const char *name) {
-    if (m.rows != n)
-      throw Error(path + ": variable '" + name + "': " + std::to_string(m.rows) + " rows, expected " +
-                  std::to_string(n) + " (as imu_gyr)");
-  };
-  same_rows(acc, "imu_acc");
-  same_rows(mag, "imu_mag");
-  same_rows(quat, "opt_quat");
-  if (move.rows * move.cols != n)
-    throw Error(path + ": variable 'movement': " + std::to_string(move.rows * move.cols) + " values, expected " +
-                std::to_string(n));
+  if (!shape_errors.empty()) throw Error(shape_errors.front());
   if (n < 2) throw Error(path + ": variable 'imu_gyr': " + std::to_string(n) + " rows, expected at least 2");
 
-  Recording r;
   r.name = fs::path(path).stem().string();
   r.source = path;
   r.rate_hz = rate;
   set_info(r);
-  r.samples.reserve(n);
-  r.truth.reserve(n);
-  r.score_mask.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    att_sample s = make_sample(sample_time_ns(i, rate));
+  for (std::size_t i = 0; i < n && i <= problem.row; ++i) {
+    att_sample &s = r.samples[i];
+    s.t_ns = sample_time_ns(i, rate);
     s.valid = ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG;
-    s.gyro = {gyr(i, 0), gyr(i, 1), gyr(i, 2)};
-    s.accel = {acc(i, 0), acc(i, 1), acc(i, 2)};
-    s.mag = {mag(i, 0), mag(i, 1), mag(i, 2)};
     const double row[9] = {s.gyro.x, s.gyro.y, s.gyro.z, s.accel.x, s.accel.y, s.accel.z, s.mag.x, s.mag.y, s.mag.z};
     check_finite_row(row, 9, path + ": variables 'imu_gyr', 'imu_acc', 'imu_mag'", i);
-    r.samples.push_back(s);
-    r.truth.push_back(truth_of(quat(i, 0), quat(i, 1), quat(i, 2), quat(i, 3),
-                               path + ": variable 'opt_quat': row " + std::to_string(i + 1)));
-    const double mv = move.data[i];
-    if (!(mv == 0.0 || mv == 1.0))
-      throw Error(path + ": variable 'movement': value " + std::to_string(mv) + " at row " + std::to_string(i + 1) +
-                  ", expected 0 or 1");
-    r.score_mask.push_back(mv != 0.0 ? 1 : 0);
   }
+  if (!problem.message.empty()) throw Error(problem.message);
   check_recording(r);
   return r;
 }
@@ -143,10 +203,12 @@ Recording read_broad_csv(const std::string &path) {
   opt.min_cols = 14;
   const TextTable t = read_text_table(path, opt);
   static const char *kCols[] = {"t", "gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz", "qw", "qx", "qy", "qz"};
-  if (t.header.size() != 14) throw Error(path + ":1: header has " + std::to_string(t.header.size()) + " columns, expected 14");
+  if (t.header.size() != 14)
+    throw Error(path + ":1: header has " + std::to_string(t.header.size()) + " columns, expected 14");
   for (std::size_t c = 0; c < 14; ++c)
     if (t.header[c] != kCols[c])
-      throw Error(path + ":1: column " + std::to_string(c + 1) + " is '" + t.header[c] + "', expected '" + kCols[c] + "'");
+      throw Error(path + ":1: column " + std::to_string(c + 1) + " is '" + t.header[c] + "', expected '" + kCols[c] +
+                  "'");
   const std::size_t n = t.rows();
   if (n < 2) throw Error(path + ": " + std::to_string(n) + " data rows, expected at least 2");
 

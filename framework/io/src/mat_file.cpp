@@ -5,6 +5,7 @@
 #include <matio.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 
 namespace attitude {
@@ -106,6 +107,23 @@ double MatFile::scalar(const std::string &name) const {
     throw Error(path_ + ": variable '" + name + "': shape " + std::to_string(m.rows) + "x" + std::to_string(m.cols) +
                 ", expected a scalar");
   return m.data[0];
+}
+
+bool MatFile::double_shape(const std::string &name, std::size_t &rows, std::size_t &cols) const {
+  VarPtr v(Mat_VarReadInfo(mat_, name.c_str()));
+  if (!v || v->class_type != MAT_C_DOUBLE || v->isComplex || v->rank != 2 || !v->dims) return false;
+  rows = v->dims[0];
+  cols = v->dims[1];
+  return true;
+}
+
+bool MatFile::read_column(const std::string &name, std::size_t col, std::size_t rows, double *out) const {
+  VarPtr v(Mat_VarReadInfo(mat_, name.c_str()));
+  if (!v || v->class_type != MAT_C_DOUBLE || v->isComplex || v->rank != 2 || v->dims[0] != rows ||
+      col >= v->dims[1] || rows > static_cast<std::size_t>(INT32_MAX) || col > static_cast<std::size_t>(INT32_MAX))
+    return false;
+  int start[2] = {0, static_cast<int>(col)}, stride[2] = {1, 1}, edge[2] = {static_cast<int>(rows), 1};
+  return Mat_VarReadData(mat_, v.get(), out, start, stride, edge) == 0;
 }
 
 std::string MatFile::text(const std::string &name) const {

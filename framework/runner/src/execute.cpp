@@ -9,6 +9,67 @@
 #include "run_state.hpp"
 
 namespace attitude {
+namespace {
+
+// A job's estimates as the filter's outputs come, block by block: scored as they come, and kept only when
+// the run needs them whole (offset removal, a sink that writes them); the outputs themselves are never
+// kept (docs/streaming.md).
+struct JobEstimates {
+  JobEstimates(const Recording &rec, bool keep_all) : r(rec), keep(keep_all) {}
+  const Recording &r;
+  bool keep;
+  std::vector<Quat> est, block, truth;
+  ScoreSum sum;
+  std::size_t next = 0;  // the index of the next sample's estimate
+
+  void add(const att_output *out, std::size_t n) {
+    std::vector<Quat> &to = keep ? est : block;
+    if (!keep) block.clear();
+    const std::size_t first = to.size();
+    append_estimates(r, out, n, to);
+    if (r.has_truth()) {
+      const Quat *g = r.truth.data() + (r.stream ? 0 : next);
+      if (r.stream) {  // the block's ground truth, unpacked
+        truth.resize(n);
+        r.stream->read(next, n, nullptr, truth.data());
+        g = truth.data();
+      }
+      for (std::size_t k = 0; k < n; ++k) sum.add(next + k, to[first + k], g[k], r.score_mask, r.truth_norm);
+    }
+    next += n;
+  }
+};
+
+void run_filter(const Run &run, const FilterSpec &f, FilterInstance &inst, const Recording &r, JobEstimates &je,
+                JobResult &res) {
+  FilterInstance::RunStatus st;
+  if (f.gated) {
+    GateOptions gate = f.gate.options;
+    if (!(gate.reference_norm_uT > 0) && r.has_reference) gate.reference_norm_uT = r.mag_ref.norm();
+    std::vector<att_output> outs;
+    // The gate runs over the whole recording's vectors: a packed recording is unpacked for it.
+    const std::vector<att_sample> unpacked = r.stream ? materialized(r).samples : std::vector<att_sample>();
+    const auto t0 = std::chrono::steady_clock::now();
+    st = run_gated(inst, r.stream ? unpacked : r.samples, outs, gate, r.step_s, run.opt.job_timeout_s);
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (st.ok) je.add(outs.data(), outs.size());
+  } else {
+    const auto t0 = std::chrono::steady_clock::now();
+    // The job's time is the filter's: the scoring between its blocks is not counted.
+    std::chrono::steady_clock::duration scoring{};
+    const FilterInstance::OutputBlock each = [&](std::size_t, const att_output *out, std::size_t n) {
+      const auto s0 = std::chrono::steady_clock::now();
+      je.add(out, n);
+      scoring += std::chrono::steady_clock::now() - s0;
+    };
+    st = r.stream ? inst.run_each(*r.stream, each, run.opt.block, run.opt.job_timeout_s)
+                  : inst.run_each(r.samples, each, run.opt.block, run.opt.job_timeout_s);
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0 - scoring).count();
+  }
+  if (!st.ok) throw Error(st.message);
+}
+
+}  // namespace
 
 void execute_job(const Run &run, RecordingPool &pool, const Job &job, JobResult &res, std::vector<std::string> &files) {
   const FilterSpec &f = run.g.filters[job.filter_index];
@@ -27,21 +88,12 @@ void execute_job(const Run &run, RecordingPool &pool, const Job &job, JobResult 
       init.gravity = r.gravity;
     }
     inst.initialize(&init);
-    std::vector<att_output> outs;
-    const auto t0 = std::chrono::steady_clock::now();
-    FilterInstance::RunStatus st;
-    if (f.gated) {
-      GateOptions gate = f.gate.options;
-      if (!(gate.reference_norm_uT > 0) && r.has_reference) gate.reference_norm_uT = r.mag_ref.norm();
-      st = run_gated(inst, r.samples, outs, gate, r.step_s, run.opt.job_timeout_s);
-    } else {
-      st = inst.run(r.samples, outs, run.opt.block, run.opt.job_timeout_s);
-    }
-    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!st.ok) throw Error(st.message);
-    std::vector<Quat> est = estimates(r, outs);
+    JobEstimates je(r, run.keep_estimates);
+    if (je.keep) je.est.reserve(r.size());
+    run_filter(run, f, inst, r, je, res);
+    const std::vector<Quat> &est = je.est;
     if (r.has_truth()) {
-      res.scores = score(est, r.truth, r.score_mask, r.truth_norm);
+      res.scores = je.sum.scores();
       if (run.offset_removal) {
         const Quat off = mean_error(est, r.truth, r.score_mask).conjugate();
         std::vector<Quat> corrected(est.size());

@@ -23,7 +23,11 @@ std::shared_ptr<const Recording> load_recording(Run &run, std::size_t i) {
   auto rec = std::make_shared<Recording>();
   try {
     const InputItem &it = run.items[i];
-    *rec = it.list->read(it.index);
+    // Packed (never held whole) unless something needs the samples or the ground truth whole: the
+    // detectors (which rewrite the samples), a sink given the estimates (series writes the recording's
+    // data), offset removal (the mean error over every estimate).
+    const bool packed = it.spec->detectors.empty() && !run.keep_estimates;
+    *rec = packed ? it.list->read_packed(it.index) : it.list->read(it.index);
     apply_detectors(*rec, it.spec->detectors);
     rs.name = rec->name;
     rs.info = rec->info;

@@ -45,6 +45,7 @@ struct Run {
   std::vector<std::vector<ParamSet>> sets;            // per filter
   std::vector<Job> jobs;                              // this shard's
   bool offset_removal = false;                        // a sink wants the scores without the mean error
+  bool keep_estimates = false;                        // offset removal or a sink needs each job's estimates
   Journal *journal = nullptr;                         // where each finished job is committed
   FileDigests digests;                                // the input files hashed so far (job identities)
   std::vector<std::string> recording_ids;             // per item: its identity's text once read ("" = not read)
@@ -92,6 +93,8 @@ JobsDone run_jobs(Run &run, RecordingPool &pool, const std::vector<uint8_t> &nee
 // Scoring (score.cpp): the estimates in the ground truth's frame, NaN where there is none; the QSF
 // detectors of an input applied to a recording.
 std::vector<Quat> estimates(const Recording &r, const std::vector<att_output> &outs);
+// The same for outs[0, n), appended to `est` (a run's outputs block by block).
+void append_estimates(const Recording &r, const att_output *outs, std::size_t n, std::vector<Quat> &est);
 void apply_detectors(Recording &r, const std::vector<QsfDetector> &detectors);
 
 }  // namespace attitude

@@ -94,6 +94,8 @@ Run::Run(const Graph &graph, const RunOptions &options)
   sink_run = {out_dir, sum.shard, sum.shards};
   offset_removal =
       std::any_of(g.sinks.begin(), g.sinks.end(), [](const SinkSpec &s) { return s.sink->wants_offset_removed(); });
+  keep_estimates = offset_removal ||
+                   std::any_of(g.sinks.begin(), g.sinks.end(), [](const SinkSpec &s) { return s.sink->wants_estimates(); });
 }
 
 std::string output_dir_of(const Graph &g, const RunOptions &opt) {

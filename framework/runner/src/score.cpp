@@ -9,16 +9,20 @@
 namespace attitude {
 
 // The estimates in the ground truth's frame (output_rotation applied), NaN where there is none.
-std::vector<Quat> estimates(const Recording &r, const std::vector<att_output> &outs) {
-  std::vector<Quat> est(outs.size());
+void append_estimates(const Recording &r, const att_output *outs, std::size_t n, std::vector<Quat> &est) {
   const bool rotate = !r.output_rotation.isApprox(Quat::Identity(), 0.0);
-  for (std::size_t i = 0; i < outs.size(); ++i) {
-    if (!(outs[i].valid & ATT_O_ATTITUDE)) {
-      est[i] = nan_quat();
-      continue;
-    }
-    est[i] = rotate ? (r.output_rotation * to_quat(outs[i].q)).normalized() : to_quat(outs[i].q);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(outs[i].valid & ATT_O_ATTITUDE))
+      est.push_back(nan_quat());
+    else
+      est.push_back(rotate ? Quat((r.output_rotation * to_quat(outs[i].q)).normalized()) : to_quat(outs[i].q));
   }
+}
+
+std::vector<Quat> estimates(const Recording &r, const std::vector<att_output> &outs) {
+  std::vector<Quat> est;
+  est.reserve(outs.size());
+  append_estimates(r, outs.data(), outs.size(), est);
   return est;
 }
 
@@ -35,9 +39,14 @@ void apply_detectors(Recording &r, const std::vector<QsfDetector> &detectors) {
 RecordingStats recording_stats(const Recording &r) {
   RunningStats a, m;
   double t0 = INFINITY, t1 = -INFINITY;
+  std::vector<att_sample> block;  // a packed recording's, read back block by block
   for (std::size_t i = 0; i < r.size(); ++i) {
+    if (r.stream && i % 4096 == 0) {
+      block.resize(std::min<std::size_t>(4096, r.size() - i));
+      r.stream->read(i, block.size(), block.data(), nullptr);
+    }
     if (!r.score_mask.empty() && !r.score_mask[i]) continue;
-    const att_sample &s = r.samples[i];
+    const att_sample &s = r.stream ? block[i % 4096] : r.samples[i];
     const double t = static_cast<double>(s.t_ns) * 1e-9;
     t0 = std::min(t0, t);
     t1 = std::max(t1, t);

@@ -42,6 +42,9 @@ class BroadFiles : public RecordingList {
   std::size_t size() const override { return files_.size(); }
   std::string name(std::size_t i) const override { return fs::path(files_[i]).stem().string(); }
   Recording read(std::size_t i) const override { return read_broad(files_[i]); }
+  Recording read_packed(std::size_t i) const override {
+    return fs::path(files_[i]).extension() == ".mat" ? read_broad_mat_packed(files_[i]) : read_broad(files_[i]);
+  }
 
  private:
   std::vector<std::string> files_;

@@ -24,6 +24,34 @@ struct Scores {
   double yaw_mean = 0, yaw_std = 0, pitch_mean = 0, pitch_std = 0, roll_mean = 0, roll_std = 0;
 };
 
+// Running mean and standard deviation (Welford), for aggregating over samples or recordings.
+class RunningStats {
+ public:
+  void add(double x);
+  std::size_t count() const { return n_; }
+  double mean() const { return n_ ? mean_ : 0.0; }
+  double stddev() const;  // N - 1
+  double rms() const;
+
+ private:
+  std::size_t n_ = 0;
+  double mean_ = 0, m2_ = 0, sumsq_ = 0;
+};
+
+// score() sample by sample, for estimates that come block by block and are not kept (docs/streaming.md):
+// add() in the order of the samples gives bitwise the scores score() gives.
+class ScoreSum {
+ public:
+  // Sample i's estimate q and ground truth g, skipped where score() skips it (outside the mask, not finite).
+  void add(std::size_t i, const Quat &q, const Quat &g, const std::vector<uint8_t> &mask,
+           const std::vector<double> &truth_norm = {});
+  Scores scores() const;
+
+ private:
+  void add_pair(const Quat &q, const Quat &g, const double *truth_norm);
+  RunningStats tot_, head_, incl_, qd_, yaw_, pitch_, roll_;
+};
+
 // est[i] may be NaN (no estimate); mask may be empty (= every sample). truth_norm, when not empty, gives the
 // norm n of the quaternion each truth sample stands for in the QAD (Recording::truth_norm): the QAD is then
 // acos(2 n^2 <q, g>^2 - 1) with q and g unit, as the smartphone benchmark's reference computes it.
@@ -54,19 +82,5 @@ struct RecordingStatInfo {
 };
 const std::vector<RecordingStatInfo> &recording_stat_catalog();
 const RecordingStatInfo *find_recording_stat(const std::string &id);
-
-// Running mean and standard deviation (Welford), for aggregating over samples or recordings.
-class RunningStats {
- public:
-  void add(double x);
-  std::size_t count() const { return n_; }
-  double mean() const { return n_ ? mean_ : 0.0; }
-  double stddev() const;  // N - 1
-  double rms() const;
-
- private:
-  std::size_t n_ = 0;
-  double mean_ = 0, m2_ = 0, sumsq_ = 0;
-};
 
 }  // namespace attitude

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <attitude/core/rotation.hpp>
+#include <attitude/core/sample_source.hpp>
 #include <attitude/plugin.h>
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,9 @@ struct Recording {
   double rate_hz = 0;  // nominal sample rate (0 if irregular)
   std::vector<att_sample> samples;   // strictly increasing t_ns, ready for att_filter.update_batch
   std::vector<Quat> truth;           // q_world_from_body per sample; NaN components where unknown
+  // When set, the samples and the ground truth are held here, packed, and read back in blocks; `samples`
+  // and `truth` are then empty (a long recording's; materialized() fills them; docs/streaming.md).
+  std::shared_ptr<const SampleSource> stream;
   std::vector<uint8_t> score_mask;   // 1 = sample is scored (e.g. BROAD's movement phases)
   // The duration of each sample's step in seconds (step_s[0] = 0, step_s[k] = the time from sample k-1 to k),
   // as the recording's reference implementation computes it, for the timers of the magnetometer gate
@@ -44,8 +49,8 @@ struct Recording {
   // the ground truth's, e.g. magnetic -> true north). Identity for BROAD.
   Quat output_rotation = Quat::Identity();
 
-  std::size_t size() const { return samples.size(); }
-  bool has_truth() const { return !truth.empty(); }
+  std::size_t size() const { return stream ? stream->size() : samples.size(); }
+  bool has_truth() const { return stream ? stream->has_truth() : !truth.empty(); }
 };
 
 // A zero-initialised sample of the current ABI size with the given time.

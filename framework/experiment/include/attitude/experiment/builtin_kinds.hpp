@@ -57,6 +57,7 @@ struct RecordingStatsSink : Sink {
 
 // {type: estimates}: each job's estimated quaternions, <dir>/<recording>/<filter>.csv.
 struct EstimatesSink : Sink {
+  bool wants_estimates() const override { return true; }
   std::string dir = "estimates";        // relative to the output folder
   std::vector<std::string> recordings;  // name patterns (default: all)
   std::vector<std::pair<std::string, std::string>> output_paths() const override { return {{"dir", dir}}; }
@@ -67,6 +68,7 @@ struct EstimatesSink : Sink {
 // {type: series}: each job's errors over time, <dir>/<recording>/<filter>.csv, and the recording's own
 // data, <dir>/<recording>/recording.csv (the report's time plots).
 struct SeriesSink : Sink {
+  bool wants_estimates() const override { return true; }
   std::string dir = "series";
   std::vector<std::string> recordings;
   std::size_t every = 1;  // keep every n-th sample

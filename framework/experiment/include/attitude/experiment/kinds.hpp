@@ -34,6 +34,9 @@ class RecordingList {
   virtual std::string name(std::size_t i) const = 0;
   // Reads recording i; thread-safe (recordings are read in parallel); throws Error naming the file.
   virtual Recording read(std::size_t i) const = 0;
+  // The same recording, its samples and ground truth packed where the kind can (Recording::stream: a long
+  // recording is never held whole; docs/streaming.md), else read(i).
+  virtual Recording read_packed(std::size_t i) const { return read(i); }
 };
 
 // An input's own options, as its kind parsed them (InputSpec::config).
@@ -83,7 +86,11 @@ class Sink {
   // problem of the run, the recording's jobs still run).
   virtual void recording(const Recording &r, std::size_t index, const SinkRun &run,
                          std::vector<std::string> &files) const;
-  // A job finished: its estimates in the ground truth's frame (NaN where none), its filter label. Files
+  // It reads the estimates job() is given (a sink that does not is given none: a job then scores its
+  // estimates as they come and keeps none, docs/streaming.md).
+  virtual bool wants_estimates() const { return false; }
+  // A job finished: its estimates in the ground truth's frame (NaN where none; empty unless a sink of the
+  // run wants_estimates()), its filter label. Files
   // written go to `files`; throws Error on a write failure (the job fails).
   virtual void job(const Recording &r, const std::vector<Quat> &estimates, const std::string &label, const SinkRun &run,
                    std::vector<std::string> &files) const;

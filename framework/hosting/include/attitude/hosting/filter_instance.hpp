@@ -5,9 +5,11 @@
 
 #include <attitude/core/error.hpp>
 #include <attitude/core/recording.hpp>
+#include <attitude/core/sample_source.hpp>
 #include <attitude/hosting/plugin_registry.hpp>
 #include <attitude/plugin.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -74,6 +76,16 @@ class FilterInstance {
   };
   RunStatus run(const std::vector<att_sample> &samples, std::vector<att_output> &outputs, std::size_t block = 4096,
                 double timeout_s = 0.0);
+  // run() without the whole array of outputs: the same calls, blocks and checks, each block's outputs handed
+  // to `each(first, out, n)` (outputs first..first+n of the recording) once the block has passed its checks,
+  // and then reused. A long recording's outputs need not fit in memory (docs/streaming.md); a non-causal
+  // filter still takes every sample in one call, so its block holds them all.
+  using OutputBlock = std::function<void(std::size_t first, const att_output *out, std::size_t n)>;
+  RunStatus run_each(const std::vector<att_sample> &samples, const OutputBlock &each, std::size_t block = 4096,
+                     double timeout_s = 0.0);
+  // The same over samples read from `source` block by block (a packed recording's, attitude/core/sample_source.hpp).
+  RunStatus run_each(const SampleSource &source, const OutputBlock &each, std::size_t block = 4096,
+                     double timeout_s = 0.0);
 
   // One block of run(): samples[0, n) into out[0, n) (outputs past `processed` are unspecified), with the same
   // checks; messages number the samples from `first_index`. Allocates only on a larger block than before
@@ -88,6 +100,12 @@ class FilterInstance {
   att_filter *f_ = nullptr;
   bool initialized_once_ = false;       // non-runtime parameters are frozen after the first initialize
   std::vector<unsigned char> scratch_;  // run_block's outputs, each followed by guard bytes
+  // run() and run_each(): block i..i+n of the outputs goes to out_for(i, n), then to done(i, n) once checked.
+  // The samples i..i+n come from in_at(i, n), `total` of them.
+  using SamplesAt = std::function<const att_sample *(std::size_t, std::size_t)>;
+  RunStatus run_blocks(std::size_t total, const SamplesAt &in_at, std::size_t block, double timeout_s,
+                       const std::function<att_output *(std::size_t, std::size_t)> &out_for,
+                       const std::function<void(std::size_t, std::size_t)> &done);
 };
 
 // The ABI's name of a result code, e.g. "ATT_E_OUT_OF_RANGE".

@@ -16,6 +16,10 @@
 namespace attitude {
 
 Recording read_broad_mat(const std::string &path);
+// The same recording with its samples and ground truth packed (Recording::stream; docs/streaming.md): read
+// column by column, never whole. A file that is not plainly well-formed is read by read_broad_mat, so the
+// errors are the same.
+Recording read_broad_mat_packed(const std::string &path);
 
 // CSV with header t,gx,gy,gz,ax,ay,az,mx,my,mz,qw,qx,qy,qz and the sidecar <stem>.meta.json (sampling rate
 // and half-open movement intervals in samples). Errors name the file and line.

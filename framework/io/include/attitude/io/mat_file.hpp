@@ -37,6 +37,12 @@ class MatFile {
   // file) is refused, since its values are not in the units the reader expects.
   MatMatrix real_matrix(const std::string &name, std::size_t expected_cols = 0) const;
   double scalar(const std::string &name) const;
+  // Without reading its values: the rows and columns of a real 2-D variable of class double; false when
+  // the variable is absent or of another kind (the callers then read it whole, for its error).
+  bool double_shape(const std::string &name, std::size_t &rows, std::size_t &cols) const;
+  // Column `col` of such a variable (rows values) into out, read alone (a slab, libmatio's Mat_VarReadData:
+  // a compressed variable is inflated up to the column's end, never held whole). False on failure.
+  bool read_column(const std::string &name, std::size_t col, std::size_t rows, double *out) const;
   std::string text(const std::string &name) const;  // a char array; "" if absent
 
  private:
