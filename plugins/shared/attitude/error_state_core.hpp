@@ -182,10 +182,77 @@ inline Step propagate(Estimate &x, const Vec3 &w, double dt, double sv, double s
 // With gate > 0, an innovation with zᵀ S⁻¹ z > gate² is rejected. Returns false (nothing changed) when S is
 // not positive definite, the innovation is gated, or the correction is not finite; else the correction's
 // rotation dq (to carry world-frame quantities of the caller into the corrected frame) and δx̂.
+//
+// Cost: the results are bitwise those of the plain Eigen expressions (the hashes of
+// tests/unit/test_error_state_pins.cpp), computed with fewer operations: the gain's two triangular solves
+// written out (the operations of Eigen's triangular_solve_matrix, in its order, without its blocking and
+// packing), and the Joseph products skipping the terms that are exactly zero (below).
 struct Correction {
   Q dq;
   Vec6 dx;
 };
+
+// K = (S⁻¹ (P Hᵀ)ᵀ)ᵀ with S = L Lᵀ (L: the lower factor of Eigen's LLT), as Eigen computes
+// llt.solve((P Hᵀ)ᵀ).transpose() into a 6 × M matrix (its destination seen row-major: the solves run on the
+// right, K Lᵀ = P Hᵀ then K L = ·, by triangular_solve_matrix<OnTheRight>): per row of K, each entry has the
+// earlier ones' terms subtracted in order and is then scaled by the pivot's reciprocal. The same operations
+// in the same order, so the same bits (without Eigen's blocking and packing).
+template <int M>
+Eigen::Matrix<double, 6, M> llt_gain(const Eigen::Matrix<double, M, M> &L, const Eigen::Matrix<double, 6, M> &PHt) {
+  std::array<double, M> inv;
+  for (int i = 0; i < M; ++i) inv[static_cast<std::size_t>(i)] = 1.0 / L(i, i);
+  Eigen::Matrix<double, 6, M> K;
+  for (int j = 0; j < 6; ++j) {
+    std::array<double, M> v;
+    for (int i = 0; i < M; ++i) v[static_cast<std::size_t>(i)] = PHt(j, i);
+    for (int i = 0; i < M; ++i) {  // L y = b
+      const auto ii = static_cast<std::size_t>(i);
+      v[ii] *= inv[ii];
+      for (int r = i + 1; r < M; ++r) v[static_cast<std::size_t>(r)] -= v[ii] * L(r, i);
+    }
+    for (int i = M - 1; i >= 0; --i) {  // Lᵀ x = y
+      const auto ii = static_cast<std::size_t>(i);
+      for (int r = i + 1; r < M; ++r) v[ii] -= v[static_cast<std::size_t>(r)] * L(r, i);
+      v[ii] *= inv[ii];
+    }
+    for (int i = 0; i < M; ++i) K(j, i) = v[static_cast<std::size_t>(i)];
+  }
+  return K;
+}
+
+// A P Aᵀ for A = I − K H, where `cols` has bit k set when column k of H has a nonzero entry. Eigen's
+// coefficient-based product sums each coefficient's six terms in order k = 0..5; a zero column k of H makes
+// column k of A exactly the unit vector e_k (1 − (±0) = 1, 0 − (±0) = +0), so the terms of that k are exactly
+// 0 except one, P's own. Here the same sums run in the same order over the other terms only (rank-one updates,
+// k ascending), so every coefficient that is not zero is bitwise Eigen's; a zero one may differ in its sign
+// and the caller then takes Eigen's product (needs P and A finite).
+inline Mat6 joseph_product(const Mat6 &A, const Mat6 &P, unsigned cols) {
+  // Column-major arrays, plain loops over a column's six rows (vectorised by the compiler; each coefficient
+  // still gets its terms added one at a time in the order of k).
+  double t[6][6] = {};  // t[j][i] = (A P)(i, j)
+  for (int k = 0; k < 6; ++k) {
+    if (cols >> k & 1u) {
+      for (int j = 0; j < 6; ++j) {
+        const double pkj = P(k, j);
+        for (int i = 0; i < 6; ++i) t[j][i] += A(i, k) * pkj;
+      }
+    } else {
+      for (int j = 0; j < 6; ++j) t[j][k] += P(k, j);
+    }
+  }
+  Mat6 U = Mat6::Zero();  // (A P) Aᵀ
+  for (int k = 0; k < 6; ++k) {
+    if (cols >> k & 1u) {
+      for (int j = 0; j < 6; ++j) {
+        const double ajk = A(j, k);
+        for (int i = 0; i < 6; ++i) U(i, j) += t[k][i] * ajk;
+      }
+    } else {
+      for (int i = 0; i < 6; ++i) U(i, k) += t[k][i];
+    }
+  }
+  return U;
+}
 
 template <int M>
 bool kalman_update(Estimate &x, const Eigen::Matrix<double, M, 6> &H, const Eigen::Matrix<double, M, 1> &z,
@@ -197,13 +264,29 @@ bool kalman_update(Estimate &x, const Eigen::Matrix<double, M, 6> &H, const Eige
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   if (llt.info() != Eigen::Success) return false;
   if (gate > 0.0 && z.dot(llt.solve(z)) > gate * gate) return false;
-  Eigen::Matrix<double, 6, M> K = llt.solve(PHt.transpose()).transpose();
+  const Eigen::Matrix<double, M, M> L = llt.matrixLLT();
+  Eigen::Matrix<double, 6, M> K = llt_gain<M>(L, PHt);
   if (mask) K = (*mask) * K;
   if (freeze_bias) K.template bottomRows<3>().setZero();
   const Vec6 dx = K * z;
+  if (!dx.allFinite()) return false;
   const Mat6 IKH = Mat6::Identity() - K * H;
-  const Mat6 Pn = IKH * P * IKH.transpose() + K * R * K.transpose();
-  if (!dx.allFinite() || !Pn.allFinite()) return false;
+  unsigned cols = 0;
+  for (int k = 0; k < 6; ++k)
+    for (int m = 0; m < M; ++m)
+      if (H(m, k) != 0.0) cols |= 1u << k;  // NaN counts as nonzero
+  // The plain expression, constructed (assigned to an existing matrix, Eigen evaluates it differently).
+  const auto joseph = [&]() -> Mat6 {
+    const Mat6 E = IKH * P * IKH.transpose() + K * R * K.transpose();
+    return E;
+  };
+  // The fast products, then the sum of two plain matrices: bitwise the plain expression's coefficients where
+  // they are not zero (a zero one may differ in its sign: then the plain expression).
+  Mat6 Pn;
+  const bool fast = K.allFinite() && P.allFinite();
+  if (fast) Pn = joseph_product(IKH, P, cols) + Mat6(K * R * K.transpose());
+  if (!fast || !(Pn.array() != 0.0).all()) Pn = joseph();
+  if (!Pn.allFinite()) return false;
   P = Pn;
   // Reset [M03]: the error estimate moves into the quaternion and the bias.
   out.dq = pm::exp_rotvec(pv(dx.template head<3>()));
