@@ -39,6 +39,7 @@ struct Estimator {
   std::array<double, kRing> t;   // s: time the gyro sample is attributed to (middle of its step)
   std::array<double, kRing> tm;  // s: time of the magnetometer sample (the sample's time)
   std::array<V, kRing> w;        // rad/s, body: bias-corrected rate
+  std::array<double, kRing> wn;  // rad/s: |w|
   std::array<V, kRing> m;        // uT, body: field (valid where has_m)
   std::array<unsigned char, kRing> has_m;
   std::array<double, kGrid> cost;
@@ -70,6 +71,7 @@ struct Estimator {
     ordered = (n > 1 && t[h] >= t[at(1)]) ? (ordered < kRing ? ordered + 1 : kRing) : 1;
     tm[h] = now;
     w[h] = rate;
+    wn[h] = norm(rate);
     has_m[h] = field != nullptr;
     if (field) m[h] = *field;
     if (!(dt == last_dt && c.memory == memory_of_f)) {
@@ -150,7 +152,11 @@ struct Estimator {
                          std::array<double, kGrid> &e) const {
     std::array<V, kGrid> r;
     std::array<int, kGrid> ptr{};
-    for (int k = 0; k < K; ++k) r[static_cast<std::size_t>(k)] = dm;
+    std::array<double, kGrid> dk;  // the candidates' delays
+    for (int k = 0; k < K; ++k) {
+      r[static_cast<std::size_t>(k)] = dm;
+      dk[static_cast<std::size_t>(k)] = k * c.step;
+    }
     const double t0 = t[at(0)];
     for (int i = 0; i < j0; ++i) {
       const std::size_t b = at(i), a = at(i + 1);
@@ -159,7 +165,7 @@ struct Estimator {
       const int from = i > 0 ? i - 1 : 0;
       for (int k = 0; k < K; ++k) {
         const auto kk = static_cast<std::size_t>(k);
-        const double sk = mid - k * c.step, s = sk < t0 ? sk : t0;  // fmin: neither is NaN
+        const double sk = mid - dk[kk], s = sk < t0 ? sk : t0;  // fmin: neither is NaN
         int q = ptr[kk] > from ? ptr[kk] : from;
         while (q + 1 < n && t[at(q + 1)] > s) ++q;
         if (q + 1 >= n) return false;
@@ -201,7 +207,7 @@ struct Estimator {
     double mean_rate = 0.0, T = 0.0;
     for (int i = 0; i < j0; ++i) {
       const double h = tm[at(i)] - tm[at(i + 1)];
-      mean_rate += h * norm(w[at(i)]);
+      mean_rate += h * wn[at(i)];
       T += h;
     }
     if (!(T > 0.0) || mean_rate / T < c.min_rate) return false;
