@@ -277,7 +277,7 @@ class Robust {
                      "added to the estimated latency before it is used (the result clamped to [0, 0.2] s): the "
                      "filter's best compensation is below the kinematic estimate (see the header)",
                      rt),
-        sdk::real<P>(48, "mag_delay_every", &P::mag_delay_every, 0.0, 0.0, 1.0, "s",
+        sdk::real<P>(48, "mag_delay_every", &P::mag_delay_every, 0.02, 0.0, 1.0, "s",
                      "the latency estimator evaluates a usable window at most this often (weighted by the usable "
                      "time since the last one); 0 = at every magnetometer sample",
                      rt),

@@ -133,7 +133,8 @@ void host_run(benchmark::State &state, const std::string &id) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.samples.size()));
   state.counters["ns_per_update"] =
-      benchmark::Counter(static_cast<double>(r.samples.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(r.samples.size()),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 // The read-only copies alone: the recording copied block by block into the mprotect'ed pages run() uses.
@@ -150,22 +151,27 @@ void host_read_only_copy(benchmark::State &state) {
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * r.samples.size()));
   state.counters["ns_per_update"] =
-      benchmark::Counter(static_cast<double>(r.samples.size()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      benchmark::Counter(static_cast<double>(r.samples.size()),
+                         benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 const int kRegistered = [] {
-  benchmark::RegisterBenchmark("host/madgwick/run", host_run, std::string("madgwick"))->Arg(4096)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("host/madgwick/run", host_run, std::string("madgwick"))
+      ->Arg(4096)
+      ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("host/read_only_copy", host_read_only_copy)->Arg(4096)->Unit(benchmark::kMillisecond);
-  benchmark::RegisterBenchmark("abi/madgwick/per_sample", abi_per_sample, std::string("madgwick"))->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("abi/madgwick/per_sample", abi_per_sample, std::string("madgwick"))
+      ->Unit(benchmark::kMillisecond);
   // The Kalman filters for handheld devices, one update() per sample like madgwick above (ratios in
   // plugins/robust/README.md).
   for (const char *id : {"mekf", "vqf", "robust"})
     if (registry().find(id))
       benchmark::RegisterBenchmark((std::string("abi/") + id + "/per_sample").c_str(), abi_per_sample, std::string(id))
           ->Unit(benchmark::kMillisecond);
-  // robust with its latency estimator's windows decimated (mag_delay_every; README.md gives the accuracy).
+  // robust with its latency estimator evaluating every window (mag_delay_every 0, the default before 0.02 s;
+  // README.md gives the accuracy) and in 6-axis mode (no magnetometer, no estimator: the core's cost).
   if (registry().find("robust"))
-    for (const char *v : {"robust@mag_delay_every=0.01", "robust@mag_delay_every=0.02"})
+    for (const char *v : {"robust@mag_delay_every=0", "robust@mode=1"})
       benchmark::RegisterBenchmark((std::string("abi/") + v + "/per_sample").c_str(), abi_per_sample, std::string(v))
           ->Unit(benchmark::kMillisecond);
   for (int block : {64, 1024, 8192})

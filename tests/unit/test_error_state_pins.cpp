@@ -1,8 +1,11 @@
 // mekf and robust (plugins/mekf, plugins/robust, both built on plugins/shared/attitude/error_state_core.hpp)
 // pinned bitwise: a 64-bit FNV-1a hash of every output (attitude, gyro bias, covariance, status and valid bits
 // of every sample) on deterministic input, recorded with the code as it was before the shared core and the
-// cost work (git 1988417). A refactoring or a speed-up that changes one bit of one output fails here; a change
-// meant to change results must say so and re-record the hashes (the failure message prints the new ones).
+// cost work (git 1988417); robust's synthetic 9-axis and BROAD hashes re-recorded when mag_delay_every's default
+// became 0.02 s (issue 13 part 6: the latency estimator evaluates a window at most every 20 ms; the 6-axis and
+// fixed-latency cases, where the estimator does not run, are those of 1988417). A refactoring or a speed-up that
+// changes one bit of one output fails here; a change meant to change results must say so and re-record the hashes (the
+// failure message prints the new ones).
 //
 // Inputs: a synthetic minute (rotation about changing axes, rests, noise, a gyro bias, an external
 // acceleration and a magnet near the device, so that the zero-rate update, the accelerometer's inflation and
@@ -140,13 +143,13 @@ TEST_CASE("mekf's outputs are bitwise those recorded before the shared error-sta
 TEST_CASE("robust's outputs are bitwise those recorded before the shared error-state core", "[robust][pinned]") {
   // clang-format off
   check_cases({
-    {"robust synthetic ENU", "robust", {}, ATT_FRAME_ENU, false, 0xa66e707fad5ab229ull},
-    {"robust synthetic NED", "robust", {}, ATT_FRAME_NED, false, 0xf100c7f2aab2e10cull},
+    {"robust synthetic ENU", "robust", {}, ATT_FRAME_ENU, false, 0x68a1e68bcc958d4full},
+    {"robust synthetic NED", "robust", {}, ATT_FRAME_NED, false, 0x6b8f537a146f5d1cull},
     {"robust synthetic 6axis", "robust", {{"mode", 1.0}}, ATT_FRAME_ENU, false, 0xc217874197b10e9aull},
     {"robust synthetic confirm, dip gate, fixed latency", "robust",
      {{"mag_confirm", 1.0}, {"mag_dip_tol", 0.1}, {"mag_delay_auto", 0.0}, {"acc_rate_inflation", 0.01},
       {"mag_rate_inflation", 0.01}}, ATT_FRAME_ENU, false, 0xf356829157a23618ull},
-    {"robust BROAD 01", "robust", {}, ATT_FRAME_ENU, true, 0x627bbf98f85c3bb8ull},
+    {"robust BROAD 01", "robust", {}, ATT_FRAME_ENU, true, 0x4ddccbac73dbfcfeull},
   });
   // clang-format on
 }
