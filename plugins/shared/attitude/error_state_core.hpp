@@ -86,11 +86,37 @@ inline Mat6 initial_covariance(double attitude_sigma, double bias_sigma, bool he
   return P;
 }
 
-// P is finite and symmetric positive definite (Cholesky test).
+// P (symmetric, finite, positive diagonal) is positive definite with a margin that Eigen's Cholesky
+// factorisation cannot miss: an LDLᵀ factorisation in plain loops gives the pivots d_k, and
+// det(C) = Π d_k / P_kk is the determinant of the correlation matrix C = D^−½ P D^−½ (D = diag P). Since
+// λ_max(C) ≤ tr C = 6, λ_min(C) ≥ det(C) / 6⁵; both factorisations are exact for P perturbed by E with
+// |E_ij| ≤ 7 ε √(P_ii P_jj) (backward error of Cholesky), so det(C) > 1e-10 · 6⁵ means λ_min(C) > 1e-10,
+// far above the perturbation (~1e-14), and Eigen's LLT succeeds. false says nothing (the caller asks Eigen).
+inline bool clearly_positive_definite(const Mat6 &P) {
+  double L[6][6] = {}, d[6];
+  double det = 1.0;
+  for (int k = 0; k < 6; ++k) {
+    double x = P(k, k);
+    for (int j = 0; j < k; ++j) x -= L[k][j] * L[k][j] * d[j];
+    if (!(x > 0.0)) return false;
+    d[k] = x;
+    det *= x / P(k, k);
+    for (int i = k + 1; i < 6; ++i) {
+      double y = P(i, k);
+      for (int j = 0; j < k; ++j) y -= L[i][j] * L[k][j] * d[j];
+      L[i][k] = y / x;
+    }
+  }
+  return det > 1e-10 * 7776.0;
+}
+
+// P is finite and symmetric positive definite (Cholesky test: Eigen's decision; the LDLᵀ margin test above
+// first, which only answers when Eigen's answer is certainly the same).
 inline bool spd(const Mat6 &P) {
   if (!P.allFinite()) return false;
   for (int i = 0; i < 6; ++i)
     if (!(P(i, i) > 0.0)) return false;
+  if (clearly_positive_definite(P)) return true;
   const Eigen::LLT<Mat6> llt(P);
   return llt.info() == Eigen::Success;
 }
