@@ -1,7 +1,7 @@
 // The error-state core's fast paths (plugins/shared/attitude/error_state_core.hpp) against the plain Eigen
-// expressions they replace, bit for bit, on random matrices: the gain's written-out triangular solves, the
-// Joseph products without H's zero columns, and the positive-definiteness margin test that answers only when
-// Eigen's Cholesky decision is certain. (The filters' outputs are pinned in test_error_state_pins.cpp.)
+// expressions they replace, on random matrices: the gain's written-out triangular solves bit for bit, and the
+// positive-definiteness margin test that answers only when Eigen's Cholesky decision is certain. (The filters' outputs
+// are pinned in test_error_state_pins.cpp.)
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <random>
@@ -47,32 +47,6 @@ int gain_mismatches(std::mt19937 &g, int trials) {
   return bad;
 }
 
-// (I − K H) P (I − K H)ᵀ with H's nonzero columns in `cols`, fast and plain; H rows of unit vectors and a
-// dense row, as the tilt, heading and zero-rate updates use.
-template <int M>
-int joseph_mismatches(std::mt19937 &g, int trials, unsigned cols) {
-  std::normal_distribution<double> n;
-  int bad = 0;
-  for (int t = 0; t < trials; ++t) {
-    const Mat6 P = random_covariance(g);
-    Eigen::Matrix<double, M, 6> H = Eigen::Matrix<double, M, 6>::Zero();
-    for (int m = 0; m < M; ++m)
-      for (int k = 0; k < 6; ++k)
-        if (cols >> k & 1u) H(m, k) = n(g);
-    Eigen::Matrix<double, 6, M> K;
-    for (int i = 0; i < 6 * M; ++i) K.data()[i] = 0.1 * n(g);
-    const Mat6 IKH = Mat6::Identity() - K * H;
-    const Mat6 plain = IKH * P * IKH.transpose();
-    const Mat6 fast = esk::joseph_product(IKH, P, cols);
-    for (int i = 0; i < 36; ++i)
-      if (plain.data()[i] != 0.0 && std::memcmp(plain.data() + i, fast.data() + i, sizeof(double)) != 0) {
-        ++bad;
-        break;
-      }
-  }
-  return bad;
-}
-
 }  // namespace
 
 TEST_CASE("error-state core: the written-out gain is bitwise Eigen's LLT solve", "[esk][pinned]") {
@@ -84,18 +58,6 @@ TEST_CASE("error-state core: the written-out gain is bitwise Eigen's LLT solve",
   CHECK(gain_mismatches<1>(g, 20000) == 0);
   CHECK(gain_mismatches<2>(g, 20000) == 0);
   CHECK(gain_mismatches<3>(g, 20000) == 0);
-}
-
-TEST_CASE("error-state core: the Joseph products without H's zero columns are bitwise Eigen's", "[esk][pinned]") {
-#if defined(__clang__)
-  WARN("bitwise claims are GCC's (the Release build); not asserted in a Clang build");
-  return;
-#endif
-  std::mt19937 g(11);
-  CHECK(joseph_mismatches<2>(g, 5000, 0x03u) == 0);  // tilt: H = [I₂ 0]-shaped
-  CHECK(joseph_mismatches<1>(g, 5000, 0x07u) == 0);  // heading: attitude columns
-  CHECK(joseph_mismatches<3>(g, 5000, 0x38u) == 0);  // zero rate: bias columns
-  CHECK(joseph_mismatches<3>(g, 5000, 0x3fu) == 0);  // a dense H
 }
 
 TEST_CASE("error-state core: the positive-definiteness margin test agrees with Eigen's Cholesky", "[esk]") {

@@ -209,10 +209,10 @@ inline Step propagate(Estimate &x, const Vec3 &w, double dt, double sv, double s
 // not positive definite, the innovation is gated, or the correction is not finite; else the correction's
 // rotation dq (to carry world-frame quantities of the caller into the corrected frame) and δx̂.
 //
-// Cost: the results are bitwise those of the plain Eigen expressions (the hashes of
-// tests/unit/test_error_state_pins.cpp), computed with fewer operations: the gain's two triangular solves
-// written out (the operations of Eigen's triangular_solve_matrix, in its order, without its blocking and
-// packing), and the Joseph products skipping the terms that are exactly zero (below).
+// Cost: the gain's two triangular solves are written out (the operations of Eigen's triangular_solve_matrix,
+// in its order, without its blocking and packing: bitwise the plain expression's result, the hashes of
+// tests/unit/test_error_state_pins.cpp). The Joseph products stay Eigen's: written as rank-one updates
+// without H's zero columns they took fewer instructions but more time (mekf 918 -> 1030 ns per update).
 struct Correction {
   Q dq;
   Vec6 dx;
@@ -246,40 +246,6 @@ Eigen::Matrix<double, 6, M> llt_gain(const Eigen::Matrix<double, M, M> &L, const
   return K;
 }
 
-// A P Aᵀ for A = I − K H, where `cols` has bit k set when column k of H has a nonzero entry. Eigen's
-// coefficient-based product sums each coefficient's six terms in order k = 0..5; a zero column k of H makes
-// column k of A exactly the unit vector e_k (1 − (±0) = 1, 0 − (±0) = +0), so the terms of that k are exactly
-// 0 except one, P's own. Here the same sums run in the same order over the other terms only (rank-one updates,
-// k ascending), so every coefficient that is not zero is bitwise Eigen's; a zero one may differ in its sign
-// and the caller then takes Eigen's product (needs P and A finite).
-inline Mat6 joseph_product(const Mat6 &A, const Mat6 &P, unsigned cols) {
-  // Column-major arrays, plain loops over a column's six rows (vectorised by the compiler; each coefficient
-  // still gets its terms added one at a time in the order of k).
-  double t[6][6] = {};  // t[j][i] = (A P)(i, j)
-  for (int k = 0; k < 6; ++k) {
-    if (cols >> k & 1u) {
-      for (int j = 0; j < 6; ++j) {
-        const double pkj = P(k, j);
-        for (int i = 0; i < 6; ++i) t[j][i] += A(i, k) * pkj;
-      }
-    } else {
-      for (int j = 0; j < 6; ++j) t[j][k] += P(k, j);
-    }
-  }
-  Mat6 U = Mat6::Zero();  // (A P) Aᵀ
-  for (int k = 0; k < 6; ++k) {
-    if (cols >> k & 1u) {
-      for (int j = 0; j < 6; ++j) {
-        const double ajk = A(j, k);
-        for (int i = 0; i < 6; ++i) U(i, j) += t[k][i] * ajk;
-      }
-    } else {
-      for (int i = 0; i < 6; ++i) U(i, k) += t[k][i];
-    }
-  }
-  return U;
-}
-
 template <int M>
 bool kalman_update(Estimate &x, const Eigen::Matrix<double, M, 6> &H, const Eigen::Matrix<double, M, 1> &z,
                    const Eigen::Matrix<double, M, M> &R, const Mat6 *mask, bool freeze_bias, double gate,
@@ -297,21 +263,7 @@ bool kalman_update(Estimate &x, const Eigen::Matrix<double, M, 6> &H, const Eige
   const Vec6 dx = K * z;
   if (!dx.allFinite()) return false;
   const Mat6 IKH = Mat6::Identity() - K * H;
-  unsigned cols = 0;
-  for (int k = 0; k < 6; ++k)
-    for (int m = 0; m < M; ++m)
-      if (H(m, k) != 0.0) cols |= 1u << k;  // NaN counts as nonzero
-  // The plain expression, constructed (assigned to an existing matrix, Eigen evaluates it differently).
-  const auto joseph = [&]() -> Mat6 {
-    const Mat6 E = IKH * P * IKH.transpose() + K * R * K.transpose();
-    return E;
-  };
-  // The fast products, then the sum of two plain matrices: bitwise the plain expression's coefficients where
-  // they are not zero (a zero one may differ in its sign: then the plain expression).
-  Mat6 Pn;
-  const bool fast = K.allFinite() && P.allFinite();
-  if (fast) Pn = joseph_product(IKH, P, cols) + Mat6(K * R * K.transpose());
-  if (!fast || !(Pn.array() != 0.0).all()) Pn = joseph();
+  const Mat6 Pn = IKH * P * IKH.transpose() + K * R * K.transpose();
   if (!Pn.allFinite()) return false;
   P = Pn;
   // Reset [M03]: the error estimate moves into the quaternion and the bias.
