@@ -123,6 +123,7 @@
 #include <algorithm>
 #include <array>
 #include <attitude/error_state_core.hpp>
+#include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
@@ -307,7 +308,7 @@ class Mekf {
     bool has_a_lp;
   } state{};
 
-  explicit Mekf(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
+  explicit Mekf(const sdk::CreateContext &ctx) : world_(ctx.world_frame) {}
 
   void initialize(const Params &p, const sdk::Init &init) {
     state = State{};
@@ -318,8 +319,8 @@ class Mekf {
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) C(i, j) = init.cov0[static_cast<std::size_t>(3 * i + j)];
       C = 0.5 * (C + C.transpose()).eval();
-      if (frame_ == ATT_FRAME_NED) {
-        const Mat3 M = rotation(pm::q_ned_from_enu());  // v_ned = M v_enu
+      if (world_.ned()) {
+        const Mat3 M = rotation(pm::q_ned_from_enu());  // v_ned = M v_enu (to rounding: its outputs are pinned)
         C = (M.transpose() * C * M).eval();
       }
       const Eigen::LLT<Mat3> llt(C);
@@ -327,7 +328,7 @@ class Mekf {
         throw sdk::Error(ATT_E_INVALID_ARG, "initial covariance is not symmetric positive definite");
       Eigen::Map<Mat3>(cov0_.data()) = C;
     }
-    if (init.has_mag_ref) set_mag_ref(to_enu(pm::v3(init.mag_ref)));
+    if (init.has_mag_ref) set_mag_ref(world_.to_enu(pm::v3(init.mag_ref)));
     if (init.has_gravity) {
       state.g = init.gravity;
       state.has_gravity = true;
@@ -335,7 +336,7 @@ class Mekf {
       state.g = p.gravity;
       state.has_gravity = true;
     }
-    if (init.has_attitude) start(p, to_enu(pm::q4(init.q0)), false);
+    if (init.has_attitude) start(p, world_.to_enu(pm::q4(init.q0)), false);
   }
 
   void update(const Params &p, const sdk::Sample &s, att_output &out) {
@@ -556,16 +557,12 @@ class Mekf {
     return kalman<1>(H, z, R, &mask, p.mag_gate);
   }
 
-  V3 to_enu(const V3 &v) const { return frame_ == ATT_FRAME_NED ? pm::rotate_inv(pm::q_ned_from_enu(), v) : v; }
-  Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
-  Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
-
   void write(const Params &p, att_output &out) const {
-    out.q = pm::to_att(from_enu(state.q));
+    out.q = pm::to_att(world_.from_enu(state.q));
     out.gyro_bias = pm::to_att(state.b);
     const Eigen::Map<const Mat6> P(state.P.data());
     Mat3 C = P.topLeftCorner<3, 3>();
-    if (frame_ == ATT_FRAME_NED) {
+    if (world_.ned()) {
       const Mat3 M = rotation(pm::q_ned_from_enu());
       C = M * C * M.transpose();
     }
@@ -578,7 +575,7 @@ class Mekf {
     if (P(0, 0) > lim || P(1, 1) > lim || (nine && P(2, 2) > lim)) out.status |= ATT_ST_CONVERGING;
   }
 
-  uint32_t frame_;
+  sdk::WorldFrame world_;  // the host's world frame; the filter computes in ENU
   sdk::Init init_{};
   bool freeze_bias_ = false;      // this sample: bias kept as a consider state
   std::array<double, 9> cov0_{};  // init.cov0 in ENU, column-major (validated)
