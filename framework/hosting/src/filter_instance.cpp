@@ -278,12 +278,23 @@ FilterInstance::RunStatus FilterInstance::run_block(const att_sample *samples, s
   return st;
 }
 
+namespace {
+
+// The samples of a vector, copied into a block.
+std::function<void(std::size_t, std::size_t, att_sample *)> copy_from(const std::vector<att_sample> &samples) {
+  return [&samples](std::size_t i, std::size_t n, att_sample *to) {
+    std::memcpy(to, &samples[i], n * sizeof(att_sample));
+  };
+}
+
+}  // namespace
+
 FilterInstance::RunStatus FilterInstance::run(const std::vector<att_sample> &samples, std::vector<att_output> &outputs,
                                               std::size_t block, double timeout_s) {
   outputs.assign(samples.size(), make_output());
   return run_blocks(
-      samples.size(), [&](std::size_t i, std::size_t) { return &samples[i]; }, block, timeout_s,
-      [&](std::size_t i, std::size_t) { return &outputs[i]; }, [](std::size_t, std::size_t) {});
+      samples.size(), copy_from(samples), block, timeout_s, [&](std::size_t i, std::size_t) { return &outputs[i]; },
+      [](std::size_t, std::size_t) {});
 }
 
 namespace {
@@ -304,28 +315,21 @@ FilterInstance::RunStatus FilterInstance::run_each(const std::vector<att_sample>
                                                    std::size_t block, double timeout_s) {
   OutputBuffer buffer;
   return run_blocks(
-      samples.size(), [&](std::size_t i, std::size_t) { return &samples[i]; }, block, timeout_s,
-      [&](std::size_t, std::size_t n) { return buffer.block(n); },
+      samples.size(), copy_from(samples), block, timeout_s, [&](std::size_t, std::size_t n) { return buffer.block(n); },
       [&](std::size_t i, std::size_t n) { each(i, buffer.out.data(), n); });
 }
 
 FilterInstance::RunStatus FilterInstance::run_each(const SampleSource &source, const OutputBlock &each,
                                                    std::size_t block, double timeout_s) {
-  OutputBuffer buffer;
-  std::vector<att_sample> in;
+  OutputBuffer buffer;  // the samples are unpacked into the read-only block itself
   return run_blocks(
-      source.size(),
-      [&](std::size_t i, std::size_t n) {
-        if (in.size() < n) in.resize(n);
-        source.read(i, n, in.data(), nullptr);
-        return in.data();
-      },
-      block, timeout_s, [&](std::size_t, std::size_t n) { return buffer.block(n); },
+      source.size(), [&](std::size_t i, std::size_t n, att_sample *to) { source.read(i, n, to, nullptr); }, block,
+      timeout_s, [&](std::size_t, std::size_t n) { return buffer.block(n); },
       [&](std::size_t i, std::size_t n) { each(i, buffer.out.data(), n); });
 }
 
 FilterInstance::RunStatus FilterInstance::run_blocks(
-    std::size_t total, const SamplesAt &in_at, std::size_t block, double timeout_s,
+    std::size_t total, const SamplesInto &into, std::size_t block, double timeout_s,
     const std::function<att_output *(std::size_t, std::size_t)> &out_for,
     const std::function<void(std::size_t, std::size_t)> &done) {
   if (block == 0) block = 1;
@@ -348,7 +352,7 @@ FilterInstance::RunStatus FilterInstance::run_blocks(
   RunStatus st;
   while (i < total) {
     const std::size_t n = std::min(block, total - i);
-    const att_sample *in = input.load(in_at(i, n), n, entry_.desc->id);
+    const att_sample *in = input.load_with(n, entry_.desc->id, [&](att_sample *to) { into(i, n, to); });
     st = run_block(in, n, out_for(i, n), i);
     input.done();
     st.processed += i;
@@ -360,7 +364,9 @@ FilterInstance::RunStatus FilterInstance::run_blocks(
       st.ok = false;
       st.processed = i;
       st.code = ATT_E_INTERNAL;
-      st.message = std::string(entry_.desc->id) + ": " + at_sample(i, *in_at(i, 1)) + ": exceeded the time limit of " +
+      att_sample next = make_sample(0);
+      into(i, 1, &next);
+      st.message = std::string(entry_.desc->id) + ": " + at_sample(i, next) + ": exceeded the time limit of " +
                    std::to_string(timeout_s) + " s";
       return st;
     }

@@ -86,11 +86,16 @@ ReadOnlySamples::~ReadOnlySamples() {
 }
 
 const att_sample *ReadOnlySamples::load(const att_sample *samples, std::size_t n, const char *who) {
+  return load_with(n, who, [&](att_sample *to) { std::memcpy(to, samples, n * sizeof(att_sample)); });
+}
+
+const att_sample *ReadOnlySamples::load_with(std::size_t n, const char *who,
+                                             const std::function<void(att_sample *)> &write) {
   if (n > capacity_)
     throw Error("a block of " + std::to_string(n) + " samples (at most " + std::to_string(capacity_) + ")");
   if (::mprotect(base_, bytes_, PROT_READ | PROT_WRITE) != 0)
     throw Error(std::string("mprotect: ") + std::strerror(errno));
-  std::memcpy(base_, samples, n * sizeof(att_sample));
+  write(static_cast<att_sample *>(base_));
   if (::mprotect(base_, bytes_, PROT_READ) != 0) throw Error(std::string("mprotect: ") + std::strerror(errno));
   t_who = who;
   t_lo = static_cast<const char *>(base_);

@@ -101,9 +101,9 @@ class FilterInstance {
   bool initialized_once_ = false;       // non-runtime parameters are frozen after the first initialize
   std::vector<unsigned char> scratch_;  // run_block's outputs, each followed by guard bytes
   // run() and run_each(): block i..i+n of the outputs goes to out_for(i, n), then to done(i, n) once checked.
-  // The samples i..i+n come from in_at(i, n), `total` of them.
-  using SamplesAt = std::function<const att_sample *(std::size_t, std::size_t)>;
-  RunStatus run_blocks(std::size_t total, const SamplesAt &in_at, std::size_t block, double timeout_s,
+  // The samples i..i+n are written by into(i, n, to), `total` of them.
+  using SamplesInto = std::function<void(std::size_t, std::size_t, att_sample *)>;
+  RunStatus run_blocks(std::size_t total, const SamplesInto &into, std::size_t block, double timeout_s,
                        const std::function<att_output *(std::size_t, std::size_t)> &out_for,
                        const std::function<void(std::size_t, std::size_t)> &done);
 };

@@ -9,6 +9,7 @@
 #include <attitude/plugin.h>
 
 #include <cstddef>
+#include <functional>
 
 namespace attitude {
 
@@ -24,6 +25,9 @@ class ReadOnlySamples {
   // Copies n <= capacity samples into the block, makes it read-only and names `who` (which must outlive the
   // block's use) for this thread's fault report until done(). Returns the copy.
   const att_sample *load(const att_sample *samples, std::size_t n, const char *who);
+  // The same with the n samples written into the block by `write` (a packed recording's, unpacked there
+  // with no other copy).
+  const att_sample *load_with(std::size_t n, const char *who, const std::function<void(att_sample *)> &write);
   void done();
 
  private:
