@@ -47,12 +47,14 @@ using attitude::sdk::ParamBinding;
 enum class Pass : int { kFused = 0, kForward = 1, kBackward = 2 };
 
 struct SmootherParams : ::Params {
-  Pass pass;           // what is output (diagnostics: one pass alone)
-  bool align;          // the backward pass sees the field re-timed by the forward's latency estimate
-  double back_offset;  // s: added to the forward's latency estimate for the backward pass's re-timing
-  bool bias_prior;     // the backward pass starts with the forward's last gyro bias (negated)
-  bool ref_prior;      // ... with the forward's learnt field references
+  Pass pass;            // what is output (diagnostics: one pass alone)
+  bool align;           // the backward pass sees the field re-timed by the forward's latency estimate
+  double back_offset;   // s: added to the forward's latency estimate for the backward pass's re-timing
+  bool bias_prior;      // the backward pass starts with the forward's last gyro bias (negated)
+  bool ref_prior;       // ... with the forward's learnt field references
   bool attitude_prior;  // ... at the forward's last attitude and covariance
+  double gap;           // s: a reading repeated bitwise for longer than this is a held one (sensor absent)
+  double gap_noise;     // rad/√s: attitude random walk while the gyro is absent
 };
 
 // One of robust's parameters as the smoother's (the same id, key, range and default).
@@ -148,6 +150,12 @@ class RobustSmoother {
     v.push_back(sdk::boolean<Params>(105, "smooth_attitude_prior", &Params::attitude_prior, true,
                                      "the backward pass starts at the forward pass's last attitude and its covariance; "
                                      "off: from its first sample (TRIAD)"));
+    v.push_back(sdk::real<Params>(106, "smooth_gap", &Params::gap, 0.2, 0.0, 10.0, "s",
+                                  "a sensor whose reading repeats bitwise for longer than this was held by the "
+                                  "input across a gap: after its first sample the run is taken as absent; 0 = off"));
+    v.push_back(sdk::real<Params>(107, "smooth_gap_noise", &Params::gap_noise, 0.5, 0.0, 100.0, "rad/sqrt(s)",
+                                  "attitude-error random walk added to each pass while the gyro is absent (the "
+                                  "motion in a gap is unknown)"));
     v.push_back(sdk::enumeration<Params, Pass>(102, "smooth_output", &Params::pass, Pass::kFused,
                                                {"fused", "forward", "backward"},
                                                "what is output: the fused estimate, or one pass alone (for "
@@ -162,12 +170,16 @@ class RobustSmoother {
     forward_.initialize(pass_params(p), init);
   }
 
-  void update_batch(const Params &p, const sdk::Sample *samples, std::size_t n, att_output *out) {
+  void update_batch(const Params &p, const sdk::Sample *given, std::size_t n, att_output *out) {
     const ::Params fp = pass_params(p);
+    std::vector<att_sample> raw;
+    std::vector<sdk::Sample> kept;
+    const sdk::Sample *samples = without_held(p, given, n, raw, kept);
     std::vector<att_output> fwd(n, blank()), bwd(n, blank());
     std::vector<pm::V3> rate(n);
     for (std::size_t k = 0; k < n; ++k) {
       fwd[k].t_ns = samples[k].raw->t_ns;
+      if (!(samples[k].raw->valid & ATT_S_GYRO)) widen(p, samples[k].dt, forward_);
       forward_.update(fp, samples[k], fwd[k]);
       rate[k] = forward_.state.w;
     }
@@ -208,6 +220,44 @@ class RobustSmoother {
     ::Params r = p;
     r.gyro_delay = 0.0;
     return r;
+  }
+
+  // The samples with the held readings taken out (step 0): a sensor whose reading is bitwise the same for
+  // longer than `gap` was held by the input across a gap in that sensor's data (a real sensor's noise
+  // changes its last bits at every sample); after the run's first sample its valid bit is cleared.
+  static const sdk::Sample *without_held(const Params &p, const sdk::Sample *s, std::size_t n,
+                                         std::vector<att_sample> &raw, std::vector<sdk::Sample> &kept) {
+    if (!(p.gap > 0.0) || n == 0) return s;
+    raw.resize(n);
+    kept.assign(s, s + n);
+    for (std::size_t k = 0; k < n; ++k) {
+      raw[k] = *s[k].raw;
+      kept[k].raw = &raw[k];
+    }
+    const auto same = [](const att_vec3 &a, const att_vec3 &b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
+    const auto clear_runs = [&](uint32_t bit, att_vec3 att_sample::*field) {
+      std::size_t a = 0;
+      while (a < n) {
+        std::size_t e = a + 1;
+        if (raw[a].valid & bit)
+          while (e < n && (raw[e].valid & bit) && same(raw[e].*field, raw[a].*field)) ++e;
+        const double len = static_cast<double>(raw[e - 1].t_ns - raw[a].t_ns) * 1e-9;
+        if (len > p.gap)
+          for (std::size_t k = a + 1; k < e; ++k) raw[k].valid &= ~bit;
+        a = e;
+      }
+    };
+    clear_runs(ATT_S_GYRO, &att_sample::gyro);
+    clear_runs(ATT_S_ACCEL, &att_sample::accel);
+    clear_runs(ATT_S_MAG, &att_sample::mag);
+    return kept.data();
+  }
+
+  // A step without the gyro: the attitude-error covariance grows by gap_noise² dt (the motion is unknown).
+  static void widen(const Params &p, double dt, Robust &f) {
+    if (!(p.gap_noise > 0.0) || !(dt > 0.0) || !f.state.has_attitude) return;
+    Eigen::Map<Eigen::Matrix<double, 6, 6>> P(f.state.P.data());
+    P.topLeftCorner<3, 3>() += (p.gap_noise * p.gap_noise * dt) * Mat3::Identity();
   }
 
   static att_output blank() {
@@ -302,6 +352,7 @@ class RobustSmoother {
       const double dt = j == 0 ? 0.0 : static_cast<double>(s[k + 1].raw->t_ns - r.t_ns) * 1e-9;
       const sdk::Sample xs{&x, dt, j == 0, false};
       out[k].t_ns = r.t_ns;
+      if (!(x.valid & ATT_S_GYRO)) widen(p, dt, back);
       back.update(bp, xs, out[k]);
     }
   }
