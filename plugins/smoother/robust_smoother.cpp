@@ -55,6 +55,11 @@ struct SmootherParams : ::Params {
   bool attitude_prior;  // ... at the forward's last attitude and covariance
   double gap;           // s: a reading repeated bitwise for longer than this is a held one (sensor absent)
   double gap_noise;     // rad/√s: attitude random walk while the gyro is absent
+  double mask_norm;     // uT: the field is masked where its norm is farther from the recording's median; 0 = off
+  double mask_dip;      // rad: ... or its dip (in the smoothed attitude); 0 = off
+  double mask_margin;   // s: the mask covers this much on both sides of a disturbed sample
+  double drift;  // rad/s: heading-rate error of a pass since its last heading update (its heading variance grows by
+                 // (drift age)²)
 };
 
 // One of robust's parameters as the smoother's (the same id, key, range and default).
@@ -150,12 +155,24 @@ class RobustSmoother {
     v.push_back(sdk::boolean<Params>(105, "smooth_attitude_prior", &Params::attitude_prior, true,
                                      "the backward pass starts at the forward pass's last attitude and its covariance; "
                                      "off: from its first sample (TRIAD)"));
-    v.push_back(sdk::real<Params>(106, "smooth_gap", &Params::gap, 0.2, 0.0, 10.0, "s",
+    v.push_back(sdk::real<Params>(106, "smooth_gap", &Params::gap, 0.1, 0.0, 10.0, "s",
                                   "a sensor whose reading repeats bitwise for longer than this was held by the "
                                   "input across a gap: after its first sample the run is taken as absent; 0 = off"));
-    v.push_back(sdk::real<Params>(107, "smooth_gap_noise", &Params::gap_noise, 0.5, 0.0, 100.0, "rad/sqrt(s)",
-                                  "attitude-error random walk added to each pass while the gyro is absent (the "
-                                  "motion in a gap is unknown)"));
+    v.push_back(sdk::real<Params>(107, "smooth_gap_noise", &Params::gap_noise, 2.0, 0.0, 100.0, "rad/sqrt(s)",
+                                  "attitude-error random walk added to each pass while the gyro is absent for "
+                                  "longer than gyro_hold (the motion in a gap is unknown)"));
+    v.push_back(sdk::real<Params>(108, "smooth_mask_norm", &Params::mask_norm, 0.0, 0.0, 1e3, "uT",
+                                  "after a first smoothing, the field is taken out where its norm is farther than "
+                                  "this from its median over the recording, and both passes run again; 0 = off"));
+    v.push_back(sdk::real<Params>(109, "smooth_mask_dip", &Params::mask_dip, 0.0, 0.0, 3.2, "rad",
+                                  "... or where its dip in the smoothed attitude is farther than this from its "
+                                  "median; 0 = off"));
+    v.push_back(sdk::real<Params>(110, "smooth_mask_margin", &Params::mask_margin, 1.0, 0.0, 100.0, "s",
+                                  "the mask covers this long on both sides of each disturbed sample"));
+    v.push_back(sdk::real<Params>(111, "smooth_drift", &Params::drift, 0.0, 0.0, 10.0, "rad/s",
+                                  "heading-rate error of a pass without the field: before the fusion, each pass's "
+                                  "heading variance grows by (smooth_drift x the time since its last heading "
+                                  "update)^2; 0 = off"));
     v.push_back(sdk::enumeration<Params, Pass>(102, "smooth_output", &Params::pass, Pass::kFused,
                                                {"fused", "forward", "backward"},
                                                "what is output: the fused estimate, or one pass alone (for "
@@ -171,22 +188,88 @@ class RobustSmoother {
   }
 
   void update_batch(const Params &p, const sdk::Sample *given, std::size_t n, att_output *out) {
-    const ::Params fp = pass_params(p);
     std::vector<att_sample> raw;
     std::vector<sdk::Sample> kept;
     const sdk::Sample *samples = without_held(p, given, n, raw, kept);
-    std::vector<att_output> fwd(n, blank()), bwd(n, blank());
-    std::vector<pm::V3> rate(n);
+    const bool masking = n > 0 && (p.mask_norm > 0.0 || p.mask_dip > 0.0);
+    const Robust start = forward_;
+    std::vector<att_output> fwd, bwd;
+    std::vector<pm::V3> rate;
+    passes(p, samples, n, fwd, bwd, rate);
+    std::vector<pm::Q> q;
+    std::vector<bool> have;
+    fuse_all(p, fwd, bwd, out, q, have);
+    if (masking) {  // step 5: the field judged with the smoothed attitude over the whole recording
+      if (raw.empty()) samples = copied(given, n, raw, kept);
+      const double d = latency_for_mask(p);
+      const std::vector<bool> m = disturbed(p, samples, n, q, have, d);
+      for (std::size_t k = 0; k < n; ++k)
+        if (m[k]) raw[k].valid &= ~static_cast<uint32_t>(ATT_S_MAG);
+      forward_ = start;
+      passes(p, samples, n, fwd, bwd, rate);
+      fuse_all(p, fwd, bwd, out, q, have);
+    }
+    lead(p, samples, n, q, have, rate, out);
+  }
+
+ private:
+  // A pass's parameters: the output on the gyro's clock (the smoother applies gyro_delay itself).
+  static ::Params pass_params(const Params &p) {
+    ::Params r = p;
+    r.gyro_delay = 0.0;
+    return r;
+  }
+
+  // Steps 1-2: the forward pass (continuing from forward_) and the backward pass.
+  void passes(const Params &p, const sdk::Sample *samples, std::size_t n, std::vector<att_output> &fwd,
+              std::vector<att_output> &bwd, std::vector<pm::V3> &rate) {
+    const ::Params fp = pass_params(p);
+    fwd.assign(n, blank());
+    bwd.assign(n, blank());
+    rate.assign(n, pm::V3{});
+    double absent = 0.0;  // s without the gyro
     for (std::size_t k = 0; k < n; ++k) {
       fwd[k].t_ns = samples[k].raw->t_ns;
-      if (!(samples[k].raw->valid & ATT_S_GYRO)) widen(p, samples[k].dt, forward_);
+      widen(p, samples[k].raw->valid, samples[k].dt, absent, forward_);
       forward_.update(fp, samples[k], fwd[k]);
       rate[k] = forward_.state.w;
     }
-    backward(p, samples, n, fwd[n - 1], bwd);
-    // Fusion on the gyro's clock.
-    std::vector<pm::Q> q(n);
-    std::vector<bool> have(n);
+    if (n > 0) backward(p, samples, n, fwd[n - 1], bwd);
+    if (p.drift > 0.0) {
+      aged(p, samples, n, fwd, false);
+      aged(p, samples, n, bwd, true);
+    }
+  }
+
+  // A pass's heading variance grown by (drift · age)², age = the time since its last heading update (in
+  // the pass's direction of time).
+  static void aged(const Params &p, const sdk::Sample *s, std::size_t n, std::vector<att_output> &o, bool reverse) {
+    double age = 0.0;
+    bool seen = false;
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t k = reverse ? n - 1 - j : j;
+      if (j > 0) {
+        const std::size_t prev = reverse ? k + 1 : k - 1;
+        age += std::fabs(static_cast<double>(s[k].raw->t_ns - s[prev].raw->t_ns)) * 1e-9;
+      }
+      const bool used = !(o[k].status & (ATT_ST_MAG_REJECTED | ATT_ST_MAG_SKIPPED));
+      if (used) {
+        age = 0.0;
+        seen = true;
+      }
+      if (seen && (o[k].valid & ATT_O_COVARIANCE)) {
+        const double g = p.drift * age;
+        o[k].cov[8] += g * g;
+      }
+    }
+  }
+
+  // Step 3 for every sample: the outputs (without the lead) and the fused attitudes on the gyro's clock.
+  static void fuse_all(const Params &p, const std::vector<att_output> &fwd, const std::vector<att_output> &bwd,
+                       att_output *out, std::vector<pm::Q> &q, std::vector<bool> &have) {
+    const std::size_t n = fwd.size();
+    q.assign(n, pm::Q{});
+    have.assign(n, false);
     for (std::size_t k = 0; k < n; ++k) {
       att_output &o = out[k];
       o.valid = fwd[k].valid;
@@ -211,15 +294,87 @@ class RobustSmoother {
       have[k] = f || b;
       q[k] = qs;
     }
-    lead(p, samples, n, q, have, rate, out);
   }
 
- private:
-  // A pass's parameters: the output on the gyro's clock (the smoother applies gyro_delay itself).
-  static ::Params pass_params(const Params &p) {
-    ::Params r = p;
-    r.gyro_delay = 0.0;
-    return r;
+  static const sdk::Sample *copied(const sdk::Sample *s, std::size_t n, std::vector<att_sample> &raw,
+                                   std::vector<sdk::Sample> &kept) {
+    raw.resize(n);
+    kept.assign(s, s + n);
+    for (std::size_t k = 0; k < n; ++k) {
+      raw[k] = *s[k].raw;
+      kept[k].raw = &raw[k];
+    }
+    return kept.data();
+  }
+
+  // The magnetometer's latency behind the gyro for the mask: the forward pass's estimate (its offset included).
+  double latency_for_mask(const Params &p) const { return forward_.mag_latency(pass_params(p)); }
+
+  // Step 5: a field sample is disturbed when its norm, or its dip in the smoothed attitude (of the time the
+  // field was measured, latency d earlier), is farther than the tolerances from the median over the whole
+  // recording; the mask covers mask_margin seconds on both sides of every disturbed sample.
+  std::vector<bool> disturbed(const Params &p, const sdk::Sample *s, std::size_t n, const std::vector<pm::Q> &q,
+                              const std::vector<bool> &have, double d) const {
+    std::vector<double> nm(n, 0.0), dip(n, 0.0);
+    std::vector<bool> seen(n, false);
+    const double down = ctx_.world_frame == ATT_FRAME_NED ? 1.0 : -1.0;
+    const auto dl = static_cast<int64_t>(std::llround(d * 1e9));
+    std::size_t j = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const att_sample &r = *s[k].raw;
+      if (!sdk::usable(r, ATT_S_MAG, r.mag)) continue;
+      const int64_t t = r.t_ns - dl;
+      while (j + 1 < n && s[j + 1].raw->t_ns <= t) ++j;
+      if (j > k || !have[j]) continue;
+      const pm::V3 h = pm::rotate(q[j], pm::v3(r.mag));
+      const double hxy = std::hypot(h.x, h.y);
+      nm[k] = pm::norm(h);
+      dip[k] = std::atan2(down * h.z, hxy);
+      seen[k] = std::isfinite(nm[k]) && std::isfinite(dip[k]);
+    }
+    std::vector<double> a, b;
+    for (std::size_t k = 0; k < n; ++k)
+      if (seen[k]) {
+        a.push_back(nm[k]);
+        b.push_back(dip[k]);
+      }
+    std::vector<bool> bad(n, false);
+    if (a.empty()) return bad;
+    const double n0 = median(a), d0 = median(b);
+    for (std::size_t k = 0; k < n; ++k)
+      bad[k] = seen[k] && ((p.mask_norm > 0.0 && std::fabs(nm[k] - n0) > p.mask_norm) ||
+                           (p.mask_dip > 0.0 && std::fabs(dip[k] - d0) > p.mask_dip));
+    return dilated(s, n, bad, p.mask_margin);
+  }
+
+  static double median(std::vector<double> v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  }
+
+  // `bad` widened by w seconds on both sides.
+  static std::vector<bool> dilated(const sdk::Sample *s, std::size_t n, const std::vector<bool> &bad, double w) {
+    std::vector<bool> m(n, false);
+    const auto wn = static_cast<int64_t>(std::llround(w * 1e9));
+    int64_t last = 0;
+    bool any = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (bad[k]) {
+        last = s[k].raw->t_ns;
+        any = true;
+      }
+      m[k] = any && s[k].raw->t_ns - last <= wn;
+    }
+    any = false;
+    for (std::size_t j = n; j-- > 0;) {
+      if (bad[j]) {
+        last = s[j].raw->t_ns;
+        any = true;
+      }
+      if (any && last - s[j].raw->t_ns <= wn) m[j] = true;
+    }
+    return m;
   }
 
   // The samples with the held readings taken out (step 0): a sensor whose reading is bitwise the same for
@@ -228,12 +383,7 @@ class RobustSmoother {
   static const sdk::Sample *without_held(const Params &p, const sdk::Sample *s, std::size_t n,
                                          std::vector<att_sample> &raw, std::vector<sdk::Sample> &kept) {
     if (!(p.gap > 0.0) || n == 0) return s;
-    raw.resize(n);
-    kept.assign(s, s + n);
-    for (std::size_t k = 0; k < n; ++k) {
-      raw[k] = *s[k].raw;
-      kept[k].raw = &raw[k];
-    }
+    copied(s, n, raw, kept);
     const auto same = [](const att_vec3 &a, const att_vec3 &b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
     const auto clear_runs = [&](uint32_t bit, att_vec3 att_sample::*field) {
       std::size_t a = 0;
@@ -253,9 +403,16 @@ class RobustSmoother {
     return kept.data();
   }
 
-  // A step without the gyro: the attitude-error covariance grows by gap_noise² dt (the motion is unknown).
-  static void widen(const Params &p, double dt, Robust &f) {
-    if (!(p.gap_noise > 0.0) || !(dt > 0.0) || !f.state.has_attitude) return;
+  // A step without the gyro for longer than gyro_hold (robust then propagates with a zero rate): the
+  // attitude-error covariance grows by gap_noise² dt, the motion being unknown.
+  static void widen(const Params &p, uint32_t valid, double dt, double &absent, Robust &f) {
+    if (valid & ATT_S_GYRO) {
+      absent = 0.0;
+      return;
+    }
+    if (!(dt > 0.0)) return;
+    absent += dt;
+    if (absent <= p.gyro_hold || !(p.gap_noise > 0.0) || !f.state.has_attitude) return;
     Eigen::Map<Eigen::Matrix<double, 6, 6>> P(f.state.P.data());
     P.topLeftCorner<3, 3>() += (p.gap_noise * p.gap_noise * dt) * Mat3::Identity();
   }
@@ -340,6 +497,7 @@ class RobustSmoother {
     std::vector<att_vec3> mag(n);
     std::vector<bool> mag_ok(n);
     for (std::size_t k = 0; k < n; ++k) mag_ok[k] = retimed_mag(s, t, k, d, mag[k]);
+    double absent = 0.0;  // s without the gyro
     for (std::size_t j = 0; j < n; ++j) {
       const std::size_t k = n - 1 - j;
       const att_sample &r = *s[k].raw, &g = *s[k + 1 < n ? k + 1 : k].raw;
@@ -352,7 +510,7 @@ class RobustSmoother {
       const double dt = j == 0 ? 0.0 : static_cast<double>(s[k + 1].raw->t_ns - r.t_ns) * 1e-9;
       const sdk::Sample xs{&x, dt, j == 0, false};
       out[k].t_ns = r.t_ns;
-      if (!(x.valid & ATT_S_GYRO)) widen(p, dt, back);
+      widen(p, x.valid, dt, absent, back);
       back.update(bp, xs, out[k]);
     }
   }

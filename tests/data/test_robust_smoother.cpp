@@ -1,10 +1,9 @@
 // robust-smoother (plugins/smoother) at its defaults on the 13 BROAD trials of mat/ and the 84 recordings of
 // the smartphone development set (configs/tyrex/benchmark.yaml's input, 100 Hz, own calibration). The tables
-// below are measured (plugins/smoother/README.md; re-measured when robust's mag_delay_every default became 0.02 s,
-// which the smoother's passes inherit: BROAD 2.036 -> 2.035, phones 4.280 unchanged); the runs are deterministic, so
-// each value is asserted to 0.01 deg. Issue 13 part 7: BROAD's mean total RMSE at most 0.9 x offline VQF's
-// (baselines_dev.json, offlineVQF_9D: 2.645) is reached and asserted, with both groups below offline VQF's; the phones'
-// mean QAD under 3.5 deg is not reached (4.280) and not asserted. Without the shared datasets the program exits 77
+// below are measured (plugins/smoother/README.md); the runs are deterministic, so each value is asserted to
+// 0.01 deg. Issue 13 part 7: BROAD's mean total RMSE at most 0.9 x offline VQF's (baselines_dev.json,
+// offlineVQF_9D: 2.645) is reached and asserted, with both groups below offline VQF's; the phones' mean QAD
+// under 3.5 deg is not reached (3.834) and not asserted. Without the shared datasets the program exits 77
 // (CTest: skipped); without the development set its case says so and passes.
 #include <yaml-cpp/yaml.h>
 
@@ -77,22 +76,22 @@ TEST_CASE("robust-smoother on the development set, every group of the manifest",
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 84);
   // Measured: mean QAD per group of the manifest (user, device, mag_perturbation, motion).
-  const std::map<std::string, double> expect = {{"all", 4.280},
-                                                {"user=guillaume", 3.731},
-                                                {"user=thibaud", 4.830},
-                                                {"device=iPhone4S", 3.963},
-                                                {"device=iPhone5", 3.927},
-                                                {"device=Nexus5", 4.950},
-                                                {"dist=0", 3.661},
-                                                {"dist=1", 5.106},
-                                                {"motion=ar", 7.614},
-                                                {"motion=backpocket", 3.348},
-                                                {"motion=frontpocket", 3.278},
-                                                {"motion=phoning", 3.104},
-                                                {"motion=runninghand", 4.563},
+  const std::map<std::string, double> expect = {{"all", 3.834},
+                                                {"user=guillaume", 3.344},
+                                                {"user=thibaud", 4.324},
+                                                {"device=iPhone4S", 3.216},
+                                                {"device=iPhone5", 3.925},
+                                                {"device=Nexus5", 4.361},
+                                                {"dist=0", 3.323},
+                                                {"dist=1", 4.514},
+                                                {"motion=ar", 6.268},
+                                                {"motion=backpocket", 3.345},
+                                                {"motion=frontpocket", 3.244},
+                                                {"motion=phoning", 3.107},
+                                                {"motion=runninghand", 4.561},
                                                 {"motion=runningpocket", 4.708},
-                                                {"motion=swinging", 3.607},
-                                                {"motion=texting", 4.374}};
+                                                {"motion=swinging", 3.609},
+                                                {"motion=texting", 2.628}};
   std::map<std::string, std::vector<std::string>> groups;
   {
     std::ifstream in(dev + "/manifest.csv");

@@ -155,6 +155,58 @@ TEST_CASE("robust-smoother is at least as good as robust on synthetic recordings
   }
 }
 
+// A gap in the sensor data held by the input (every sensor repeats its last reading, as the benchmark's
+// `gaps: hold` does; two dev-set recordings have such gaps, README.md): the smoother takes the run of
+// repeated readings as absent, so its outputs are bitwise those of the same recording with the sensors
+// flagged absent in the gap; integrating the held rate instead (smooth_gap 0) turns the attitude by the
+// rate change across the gap, which the widened covariance lets both passes correct after it.
+TEST_CASE("robust-smoother: a held gap is a gap", "[robust][smoother]") {
+  const Recording r = synthesize(moving_spec());
+  Recording held = r, absent = r;
+  const auto at = [&](double t) {
+    return static_cast<std::size_t>(std::lround(t * 1e9 - static_cast<double>(r.samples.front().t_ns)) / 10000000);
+  };
+  const std::size_t k0 = at(21.0), k1 = at(25.0);  // across a change of rate (at 23 s)
+  for (std::size_t k = k0 + 1; k <= k1; ++k) {
+    held.samples[k].gyro = r.samples[k0].gyro;
+    held.samples[k].accel = r.samples[k0].accel;
+    held.samples[k].mag = r.samples[k0].mag;
+    absent.samples[k].gyro = held.samples[k].gyro;
+    absent.samples[k].accel = held.samples[k].accel;
+    absent.samples[k].mag = held.samples[k].mag;
+    absent.samples[k].valid &= ~uint32_t(ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG);
+  }
+  const auto a = outputs_of("robust-smoother", {}, held), b = outputs_of("robust-smoother", {}, absent);
+  REQUIRE(a.size() == b.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    differ +=
+        std::memcmp(&a[k].q, &b[k].q, sizeof a[k].q) != 0 || std::memcmp(a[k].cov, b[k].cov, sizeof a[k].cov) != 0;
+  CHECK(differ == 0);
+  // Scored outside the gap and its next 3 s: integrating the held rate costs tens of degrees (measured 42),
+  // as does the gap without the widened covariance (50: the passes, confident, do not re-converge); the gap
+  // taken out costs about a degree (1.3, against 0.2 without a gap).
+  const auto outside = [&](const std::vector<Quat> &e) {
+    double sum = 0.0;
+    std::size_t m = 0;
+    for (std::size_t k = 0; k < e.size(); ++k)
+      if (k < k0 || k > k1 + 300) {
+        sum += angle_deg(e[k], r.truth[k]);
+        ++m;
+      }
+    return sum / static_cast<double>(m);
+  };
+  const double on = outside(run("robust-smoother", {}, held));
+  const double off = outside(run("robust-smoother", {{"smooth_gap", 0.0}}, held));
+  const double narrow = outside(run("robust-smoother", {{"smooth_gap_noise", 0.0}}, held));
+  const double clean = outside(run("robust-smoother", {}, r));
+  INFO("outside the gap: held taken out " << on << ", integrated " << off << ", not widened " << narrow << ", no gap "
+                                          << clean << " deg");
+  CHECK(on < 0.05 * off);
+  CHECK(on < 0.05 * narrow);
+  CHECK(clean < on);
+}
+
 // Non-causal: changing the last samples moves earlier outputs of the smoother, never of robust.
 TEST_CASE("robust-smoother's outputs depend on later samples, robust's do not", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
@@ -215,13 +267,15 @@ TEST_CASE("robust-smoother: the magnetometer gate refuses a non-causal filter, n
 }
 
 // ... and so does the graph, before anything runs.
-TEST_CASE("robust-smoother: a graph putting it inside the gate is refused at the gate's line", "[robust][smoother][graph]") {
+TEST_CASE("robust-smoother: a graph putting it inside the gate is refused at the gate's line",
+          "[robust][smoother][graph]") {
   const auto problems = test::graph_problems(
       "experiment: t\ninputs: [{type: broad, paths: [a.mat]}]\nfilters:\n  - plugin: robust-smoother\n"
       "    gate: {threshold_uT: 15}\n");
   REQUIRE(problems.size() == 1);
-  CHECK(problems[0] == "g.yaml:5:11: filters[0].gate: filter 'robust-smoother' is non-causal (ATT_CAP_NON_CAUSAL): the "
-                       "gate feeds it one sample at a time; run it without the gate");
+  CHECK(problems[0] ==
+        "g.yaml:5:11: filters[0].gate: filter 'robust-smoother' is non-causal (ATT_CAP_NON_CAUSAL): the "
+        "gate feeds it one sample at a time; run it without the gate");
 }
 
 // The metrics sink scores a non-causal filter apart: robust in <out>.csv, robust-smoother only in
