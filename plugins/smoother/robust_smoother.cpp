@@ -138,6 +138,12 @@ class RobustSmoother {
       // The output lead: robust's 7.5 ms is the largest lead its extrapolation affords on BROAD; the smoother
       // interpolates, and its lead is chosen by cross-validation (README.md): 4 ms, BROAD's gyro latency.
       if (b.key == "gyro_delay") v.back().defaults = {0.004};
+      // A steady disturbed field is not taken as a new reference: the other pass brings the heading across
+      // it (chosen by cross-validation, README.md).
+      if (b.key == "mag_new_time") v.back().defaults = {0.0};
+      // The field's reference (norm, dip) learnt over 100 s (robust: 20 s): a disturbed stretch accepted within
+      // the tolerance drags it less (chosen by cross-validation, README.md).
+      if (b.key == "mag_ref_tau") v.back().defaults = {100.0};
     }
     v.push_back(sdk::boolean<Params>(100, "smooth_align", &Params::align, true,
                                      "the backward pass sees the field re-timed by the forward pass's magnetometer "

@@ -92,11 +92,13 @@ double small_angle(const Quat &a, const Quat &b) {
 
 }  // namespace
 
-// With the output of the forward pass alone and no lead, the smoother is robust (gyro_delay 0) bitwise: the
-// forward pass is robust's filter class, continued across calls, untouched by the smoother.
+// With the output of the forward pass alone and no lead, the smoother is robust (gyro_delay 0, and the two
+// defaults the smoother's passes have apart from robust's: mag_new_time 0, mag_ref_tau 100 s) bitwise: the
+// forward pass is robust's filter class, continued across calls, untouched by the smoother (no held readings
+// in this recording).
 TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
-  const auto a = outputs_of("robust", {{"gyro_delay", 0.0}}, r);
+  const auto a = outputs_of("robust", {{"gyro_delay", 0.0}, {"mag_new_time", 0.0}, {"mag_ref_tau", 100.0}}, r);
   const auto b = outputs_of("robust-smoother", {{"gyro_delay", 0.0}, {"smooth_output", 1.0}}, r);
   REQUIRE(a.size() == b.size());
   std::size_t differ = 0;
