@@ -112,6 +112,30 @@ pm::Q between(const pm::Q &a, const pm::Q &b, double f) {
   return pm::normalized(a * pm::exp_rotvec(f * pm::log_rotvec(pm::conj(a) * b)));
 }
 
+// robust's parameters whose defaults differ in the smoother's passes, each chosen by cross-validation
+// (README.md: users, and users with BROAD halves, both directions).
+struct PassDefault {
+  const char *key;
+  double value;
+};
+constexpr PassDefault kPassDefaults[] = {
+    // The output lead: robust's 7.5 ms is the largest lead its extrapolation affords on BROAD; the smoother
+    // interpolates: 4 ms, BROAD's gyro latency.
+    {"gyro_delay", 0.004},
+    // A steady disturbed field is not taken as a new reference: the other pass brings the heading across it.
+    {"mag_new_time", 0.0},
+    // The field's reference (norm, dip) learnt over 100 s (robust: 20 s): a disturbed stretch accepted within
+    // the tolerance drags it less.
+    {"mag_ref_tau", 100.0},
+    // A tighter norm gate (robust: 15 uT) and heading innovations clipped at 0.25 sigma (robust: 0.7): each
+    // pass trusts a doubtful field less, the other pass covers the stretches it leaves to the gyro.
+    {"mag_norm_tol", 10.0},
+    {"mag_clip", 0.25},
+    // A smaller effective accelerometer noise (robust: 3 m/s^2): the two passes' tilt errors from external
+    // acceleration lag in opposite directions and the fusion averages them.
+    {"acc_noise", 2.0},
+};
+
 class RobustSmoother {
  public:
   using Params = SmootherParams;
@@ -135,15 +159,8 @@ class RobustSmoother {
     const sdk::ParamTable<::Params> robust = Robust::param_table();
     for (const auto &b : robust.specs()) {
       v.push_back(lifted(b));
-      // The output lead: robust's 7.5 ms is the largest lead its extrapolation affords on BROAD; the smoother
-      // interpolates, and its lead is chosen by cross-validation (README.md): 4 ms, BROAD's gyro latency.
-      if (b.key == "gyro_delay") v.back().defaults = {0.004};
-      // A steady disturbed field is not taken as a new reference: the other pass brings the heading across
-      // it (chosen by cross-validation, README.md).
-      if (b.key == "mag_new_time") v.back().defaults = {0.0};
-      // The field's reference (norm, dip) learnt over 100 s (robust: 20 s): a disturbed stretch accepted within
-      // the tolerance drags it less (chosen by cross-validation, README.md).
-      if (b.key == "mag_ref_tau") v.back().defaults = {100.0};
+      for (const auto &[key, value] : kPassDefaults)
+        if (b.key == key) v.back().defaults = {value};
     }
     v.push_back(sdk::boolean<Params>(100, "smooth_align", &Params::align, true,
                                      "the backward pass sees the field re-timed by the forward pass's magnetometer "

@@ -3,7 +3,7 @@
 // below are measured (plugins/smoother/README.md); the runs are deterministic, so each value is asserted to
 // 0.01 deg. Issue 13 part 7: BROAD's mean total RMSE at most 0.9 x offline VQF's (baselines_dev.json,
 // offlineVQF_9D: 2.645) is reached and asserted, with both groups below offline VQF's; the phones' mean QAD
-// under 3.5 deg is not reached (3.731) and not asserted. Without the shared datasets the program exits 77
+// under 3.5 deg is not reached (3.612) and not asserted. Without the shared datasets the program exits 77
 // (CTest: skipped); without the development set its case says so and passes.
 #include <yaml-cpp/yaml.h>
 
@@ -27,7 +27,7 @@ TEST_CASE("robust-smoother on the BROAD trials of mat/ against offline VQF", "[b
   const YAML::Node trials = YAML::LoadFile(dataset_file("broad/mat/trials.json"))["trials"];
   const YAML::Node ref = YAML::LoadFile(dataset_file("broad/baselines_dev.json"))["trials"];
   // Measured: mean 9D total RMSE per group (offline VQF: 3.105 / 2.108 / 2.645).
-  const std::map<std::string, double> expect = {{"undisturbed", 2.304}, {"disturbed", 1.653}, {"all_trials", 2.004}};
+  const std::map<std::string, double> expect = {{"undisturbed", 2.278}, {"disturbed", 1.599}, {"all_trials", 1.964}};
   std::map<std::string, std::pair<double, double>> sum;  // group -> (smoother, offline VQF)
   std::map<std::string, int> count;
   std::ostringstream table;
@@ -76,22 +76,22 @@ TEST_CASE("robust-smoother on the development set, every group of the manifest",
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 84);
   // Measured: mean QAD per group of the manifest (user, device, mag_perturbation, motion).
-  const std::map<std::string, double> expect = {{"all", 3.731},
-                                                {"user=guillaume", 3.339},
-                                                {"user=thibaud", 4.124},
-                                                {"device=iPhone4S", 3.172},
-                                                {"device=iPhone5", 3.949},
-                                                {"device=Nexus5", 4.073},
-                                                {"dist=0", 3.314},
-                                                {"dist=1", 4.288},
-                                                {"motion=ar", 5.537},
-                                                {"motion=backpocket", 3.350},
-                                                {"motion=frontpocket", 3.213},
-                                                {"motion=phoning", 3.085},
-                                                {"motion=runninghand", 4.588},
-                                                {"motion=runningpocket", 4.718},
-                                                {"motion=swinging", 3.640},
-                                                {"motion=texting", 2.640}};
+  const std::map<std::string, double> expect = {{"all", 3.612},
+                                                {"user=guillaume", 3.343},
+                                                {"user=thibaud", 3.880},
+                                                {"device=iPhone4S", 3.148},
+                                                {"device=iPhone5", 3.814},
+                                                {"device=Nexus5", 3.873},
+                                                {"dist=0", 3.354},
+                                                {"dist=1", 3.954},
+                                                {"motion=ar", 4.966},
+                                                {"motion=backpocket", 3.014},
+                                                {"motion=frontpocket", 3.033},
+                                                {"motion=phoning", 3.196},
+                                                {"motion=runninghand", 4.668},
+                                                {"motion=runningpocket", 4.695},
+                                                {"motion=swinging", 3.806},
+                                                {"motion=texting", 2.585}};
   std::map<std::string, std::vector<std::string>> groups;
   {
     std::ifstream in(dev + "/manifest.csv");

@@ -92,13 +92,21 @@ double small_angle(const Quat &a, const Quat &b) {
 
 }  // namespace
 
-// With the output of the forward pass alone and no lead, the smoother is robust (gyro_delay 0, and the two
-// defaults the smoother's passes have apart from robust's: mag_new_time 0, mag_ref_tau 100 s) bitwise: the
+// With the output of the forward pass alone and no lead, the smoother is robust (gyro_delay 0, and the
+// defaults the smoother's passes have apart from robust's: mag_new_time 0, mag_ref_tau 100 s, mag_norm_tol
+// 10 uT, mag_clip 0.25, acc_noise 2 m/s^2) bitwise: the
 // forward pass is robust's filter class, continued across calls, untouched by the smoother (no held readings
 // in this recording).
 TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
-  const auto a = outputs_of("robust", {{"gyro_delay", 0.0}, {"mag_new_time", 0.0}, {"mag_ref_tau", 100.0}}, r);
+  const auto a = outputs_of("robust",
+                            {{"gyro_delay", 0.0},
+                             {"mag_new_time", 0.0},
+                             {"mag_ref_tau", 100.0},
+                             {"mag_norm_tol", 10.0},
+                             {"mag_clip", 0.25},
+                             {"acc_noise", 2.0}},
+                            r);
   const auto b = outputs_of("robust-smoother", {{"gyro_delay", 0.0}, {"smooth_output", 1.0}}, r);
   REQUIRE(a.size() == b.size());
   std::size_t differ = 0;
@@ -185,9 +193,12 @@ TEST_CASE("robust-smoother: a held gap is a gap", "[robust][smoother]") {
     differ +=
         std::memcmp(&a[k].q, &b[k].q, sizeof a[k].q) != 0 || std::memcmp(a[k].cov, b[k].cov, sizeof a[k].cov) != 0;
   CHECK(differ == 0);
-  // Scored outside the gap and its next 3 s: integrating the held rate costs tens of degrees (measured 42),
-  // as does the gap without the widened covariance (50: the passes, confident, do not re-converge); the gap
-  // taken out costs about a degree (1.3, against 0.2 without a gap).
+  // Scored outside the gap and its next 3 s. Integrating the held rate costs tens of degrees (measured 30),
+  // as does the gap without the widened covariance (46: the passes, confident, do not re-converge). With the
+  // gap taken out, the cost is set by how fast the heading re-converges after it: at robust's clip (0.7 sigma)
+  // about a degree (1.3, against 0.2 without a gap); at the smoother's (0.25 sigma, chosen on the dev set,
+  // where the gaps are in slow motion) 17 deg: the clipped first update collapses the widened covariance and
+  // the rest of the heading error comes back at a quarter sigma per sample (README.md, what is left).
   const auto outside = [&](const std::vector<Quat> &e) {
     double sum = 0.0;
     std::size_t m = 0;
@@ -201,12 +212,16 @@ TEST_CASE("robust-smoother: a held gap is a gap", "[robust][smoother]") {
   const double on = outside(run("robust-smoother", {}, held));
   const double off = outside(run("robust-smoother", {{"smooth_gap", 0.0}}, held));
   const double narrow = outside(run("robust-smoother", {{"smooth_gap_noise", 0.0}}, held));
+  const double wide_clip = outside(run("robust-smoother", {{"mag_clip", 0.7}}, held));
+  const double wide_clip_off = outside(run("robust-smoother", {{"mag_clip", 0.7}, {"smooth_gap", 0.0}}, held));
   const double clean = outside(run("robust-smoother", {}, r));
-  INFO("outside the gap: held taken out " << on << ", integrated " << off << ", not widened " << narrow << ", no gap "
-                                          << clean << " deg");
-  CHECK(on < 0.05 * off);
-  CHECK(on < 0.05 * narrow);
-  CHECK(clean < on);
+  INFO("outside the gap: held taken out " << on << ", integrated " << off << ", not widened " << narrow
+                                          << "; clip 0.7: taken out " << wide_clip << ", integrated " << wide_clip_off
+                                          << "; no gap " << clean << " deg");
+  CHECK(on < 0.7 * off);
+  CHECK(on < 0.5 * narrow);
+  CHECK(wide_clip < 0.05 * wide_clip_off);
+  CHECK(clean < wide_clip);
 }
 
 // Non-causal: changing the last samples moves earlier outputs of the smoother, never of robust.
