@@ -3,7 +3,7 @@
 #
 #   attitude run configs/robust/smoother-selection-broad.yaml
 experiment: smoother-selection-broad
-description: robust-smoother's parameters on BROAD, chosen in sample and cross-validated by group and by trial.
+description: robust-smoother's passes' heading clip, accelerometer noise and norm gate on BROAD, chosen in sample and cross-validated by group and by trial.
 vars:
   DATASETS: {env: ATTITUDE_DATASETS, default: "${GRAPH_DIR}/../../../shared/datasets"}
 inputs:
@@ -15,7 +15,7 @@ filters:
   - plugin: robust
   - plugin: vqf
   - plugin: robust-smoother
-    params: {gyro_delay: [0.004, 0.0075, 0.015], smooth_mag_offset: [0.0, 0.012, 0.024], smooth_ref_prior: [false, true]}
+    params: {mag_clip: [0.25, 0.35], acc_noise: [2, 3], mag_norm_tol: [10, 15]}
 sinks:
   - type: metrics
     metrics: [total_rmse, heading_rmse, inclination_rmse]

@@ -7,11 +7,11 @@
 # causal filters' (plugins/smoother/README.md has the measured tables).
 base: ../tyrex/benchmark.yaml
 experiment: smoother-selection
-description: robust-smoother's output lead, backward re-timing and reference prior, chosen in sample and cross-validated by user.
+description: robust-smoother's passes' heading clip, accelerometer noise and norm gate, chosen in sample and cross-validated by user.
 filters:
   - plugin: robust
   - plugin: robust-smoother
-    params: {gyro_delay: [0.004, 0.0075, 0.015], smooth_mag_offset: [0.0, 0.012, 0.024], smooth_ref_prior: [false, true]}
+    params: {mag_clip: [0.25, 0.35], acc_noise: [2, 3], mag_norm_tol: [10, 15]}
 sinks:
   - type: metrics
     metrics: [qad_mean, yaw_mean, pitch_mean, roll_mean]

@@ -4,6 +4,11 @@
 // call; the host hands it the whole recording in one call.
 //
 // One update_batch() call:
+//   0. Held readings out: a sensor whose reading repeats bitwise for longer than smooth_gap was held by the
+//      input across a gap in its data (a real sensor's noise changes its last bits at every sample): the
+//      run is flagged absent after its first sample. While a pass has had no gyro for longer than gyro_hold
+//      (robust then propagates a zero rate), its attitude covariance grows by smooth_gap_noise² dt: the
+//      motion in the gap is unknown, and the field and the accelerometer pull the attitude back after it.
 //   1. Forward: robust over the samples, continuing from the previous call's state (update() is a batch of
 //      one), with its output on the gyro's clock (gyro_delay applied at the end, step 4).
 //   2. Backward: a fresh robust over the samples in reverse: time t' = t_first + t_last − t, the gyro negated
@@ -25,6 +30,11 @@
 //   4. The output is the fused attitude at t_k + gyro_delay (the gyro's latency against the true motion,
 //      as robust): interpolated between the fused attitudes around that time (geodesic), extrapolated with
 //      the forward's last rate past the end of the call.
+//   5. Optional (smooth_mask_norm / smooth_mask_dip, off): the field judged with the fused attitude over the
+//      whole recording (norm, dip against their medians), masked ± smooth_mask_margin, and steps 1-3 run
+//      again on the masked recording. Optional (smooth_drift, off): before step 3, each pass's heading
+//      variance grows with the time since its last heading update.
+// The passes use robust's parameters with the defaults of kPassDefaults where they differ (README.md).
 // The gyro bias output is the forward pass's; the status bits are the forward pass's, without
 // ATT_ST_UNINITIALIZED where the backward pass gave the attitude.
 //
