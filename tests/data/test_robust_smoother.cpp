@@ -1,9 +1,10 @@
 // robust-smoother (plugins/smoother) at its defaults on the 13 BROAD trials of mat/ and the 84 recordings of
 // the smartphone development set (configs/tyrex/benchmark.yaml's input, 100 Hz, own calibration). The tables
-// below are measured (plugins/smoother/README.md); the runs are deterministic, so each value is asserted to
-// 0.01 deg. Issue 13 part 7: BROAD's mean total RMSE at most 0.9 x offline VQF's (baselines_dev.json,
-// offlineVQF_9D: 2.645) is reached and asserted, with both groups below offline VQF's; the phones' mean QAD
-// under 3.5 deg is not reached (3.612) and not asserted. Without the shared datasets the program exits 77
+// below are measured (plugins/smoother/README.md; with robust's mag_delay_every default 0.02 s, which the
+// smoother's passes inherit); the runs are deterministic, so each value is asserted to 0.01 deg. Issue 13
+// part 7: BROAD's mean total RMSE at most 0.9 x offline VQF's (baselines_dev.json, offlineVQF_9D: 2.645) is
+// reached and asserted, with both groups below offline VQF's; the phones' mean QAD under 3.5 deg is not
+// reached (3.613) and not asserted. Without the shared datasets the program exits 77
 // (CTest: skipped); without the development set its case says so and passes.
 #include <yaml-cpp/yaml.h>
 
@@ -27,7 +28,7 @@ TEST_CASE("robust-smoother on the BROAD trials of mat/ against offline VQF", "[b
   const YAML::Node trials = YAML::LoadFile(dataset_file("broad/mat/trials.json"))["trials"];
   const YAML::Node ref = YAML::LoadFile(dataset_file("broad/baselines_dev.json"))["trials"];
   // Measured: mean 9D total RMSE per group (offline VQF: 3.105 / 2.108 / 2.645).
-  const std::map<std::string, double> expect = {{"undisturbed", 2.278}, {"disturbed", 1.599}, {"all_trials", 1.964}};
+  const std::map<std::string, double> expect = {{"undisturbed", 2.272}, {"disturbed", 1.603}, {"all_trials", 1.963}};
   std::map<std::string, std::pair<double, double>> sum;  // group -> (smoother, offline VQF)
   std::map<std::string, int> count;
   std::ostringstream table;
@@ -76,22 +77,22 @@ TEST_CASE("robust-smoother on the development set, every group of the manifest",
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 84);
   // Measured: mean QAD per group of the manifest (user, device, mag_perturbation, motion).
-  const std::map<std::string, double> expect = {{"all", 3.612},
-                                                {"user=guillaume", 3.343},
-                                                {"user=thibaud", 3.880},
+  const std::map<std::string, double> expect = {{"all", 3.613},
+                                                {"user=guillaume", 3.348},
+                                                {"user=thibaud", 3.879},
                                                 {"device=iPhone4S", 3.148},
-                                                {"device=iPhone5", 3.814},
-                                                {"device=Nexus5", 3.873},
-                                                {"dist=0", 3.354},
-                                                {"dist=1", 3.954},
-                                                {"motion=ar", 4.966},
-                                                {"motion=backpocket", 3.014},
-                                                {"motion=frontpocket", 3.033},
+                                                {"device=iPhone5", 3.816},
+                                                {"device=Nexus5", 3.875},
+                                                {"dist=0", 3.356},
+                                                {"dist=1", 3.956},
+                                                {"motion=ar", 4.969},
+                                                {"motion=backpocket", 3.019},
+                                                {"motion=frontpocket", 3.034},
                                                 {"motion=phoning", 3.196},
-                                                {"motion=runninghand", 4.668},
+                                                {"motion=runninghand", 4.669},
                                                 {"motion=runningpocket", 4.695},
-                                                {"motion=swinging", 3.806},
-                                                {"motion=texting", 2.585}};
+                                                {"motion=swinging", 3.807},
+                                                {"motion=texting", 2.584}};
   std::map<std::string, std::vector<std::string>> groups;
   {
     std::ifstream in(dev + "/manifest.csv");
