@@ -45,6 +45,9 @@
 //      (estimate + mag_delay_offset) ago, mag_delay until the estimate is known.
 //   8. A heading update in a clean field (norm and dip within tight tolerances of a reference learnt from such
 //      samples) also corrects the gyro bias above bias_max_rate, once the latency estimate is known.
+//   9. Readings held by the input across a gap (held_readings.hpp: repeated bitwise for held_after): a held
+//      accelerometer or magnetometer reading is not used; while the gyro is held no rate is integrated and the
+//      attitude covariance grows (held_gyro_noise), so the first real samples after the gap correct quickly.
 // Optional, off by default: dip gate (mag_dip_tol), confirmation delay with dropping of the pending heading
 // measurements at a detected onset (mag_confirm, mag_bin), a fixed latency (mag_delay_auto off),
 // rate-dependent noise (acc_rate_inflation, mag_rate_inflation).
@@ -69,6 +72,7 @@
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
 
+#include "held_readings.hpp"
 #include "mag_latency.hpp"
 
 namespace {
@@ -143,6 +147,8 @@ struct Params {
   double mag_delay_every;      // s: a usable window is evaluated at most this often; 0 = every sample
   double mag_clean_norm_tol;   // uT: clean field (bias learnt from the heading above bias_max_rate); 0 = off
   double mag_clean_dip_tol;    // rad: ... and dip within this of the clean reference
+  double held_after;           // s: a reading repeated bitwise this long is held (not new); 0 = off
+  double held_gyro_noise;      // rad/√s: attitude process noise while the gyro is held
 };
 
 // 1 − e^(−dt/τ): the gain of a first-order low-pass over one step; 1 when τ = 0.
@@ -288,6 +294,15 @@ class Robust {
                      rt),
         sdk::real<P>(46, "mag_clean_dip_tol", &P::mag_clean_dip_tol, 0.04, 0.0, 3.2, "rad",
                      "dip tolerance of the clean field (see mag_clean_norm_tol)", rt),
+        sdk::real<P>(49, "held_after", &P::held_after, 0.2, 0.0, 10.0, "s",
+                     "a sensor reading repeated bitwise for this long is held by the input across a gap, not a new "
+                     "measurement: a held accelerometer or magnetometer reading is not used, and while the gyro is "
+                     "held no rate is integrated and the attitude covariance grows with held_gyro_noise; 0 = off",
+                     rt),
+        sdk::real<P>(50, "held_gyro_noise", &P::held_gyro_noise, 2.0, 0.0, 100.0, "rad/sqrt(s)",
+                     "attitude process noise added while the gyro is held (see held_after): the first real "
+                     "accelerometer and magnetometer samples after the gap correct the attitude quickly",
+                     rt),
     };
   }
 
@@ -325,7 +340,8 @@ class Robust {
     int bin_head, bin_n;
     double clean_norm, clean_dip, clean_n;  // uT, rad: reference of the clean field, and its samples
     bool has_clean;
-    robust_latency::Estimator lat;  // magnetometer latency estimator
+    robust_latency::Estimator lat;                     // magnetometer latency estimator
+    robust_held::Track held_gyro, held_acc, held_mag;  // readings repeated bitwise (held_after)
     bool has_attitude, has_gravity, has_a_lp, has_ref, disturbed;
   } state{};
 
@@ -395,14 +411,23 @@ class Robust {
 
     const double dt = std::isfinite(s.dt) && s.dt > 0.0 ? s.dt : 0.0;
     state.t += dt;
-    predict(p, dt, gyro_ok, r.gyro);
+    // Held readings (held_after): while the gyro is held the rotation is unknown (no rate is integrated, the
+    // attitude covariance grows); a held accelerometer or magnetometer reading is not a measurement.
+    const bool gyro_held = gyro_ok && robust_held::held(state.held_gyro, r.gyro, dt, p.held_after);
+    const bool acc_new = acc_ok && !robust_held::held(state.held_acc, r.accel, dt, p.held_after);
+    const bool mag_new = mag_ok && !robust_held::held(state.held_mag, r.mag, dt, p.held_after);
+    if (gyro_held) state.gyro.last = state.b;  // a held gyro gives no rate: the attitude holds (w - b = 0)
+    predict(p, dt, gyro_ok && !gyro_held, r.gyro);
+    if (gyro_held && dt > 0.0) grow_attitude_covariance(p.held_gyro_noise * p.held_gyro_noise * dt);
     if (p.mag_delay_auto && nine && dt > 0.0) {
       const robust_latency::V w{state.w.x, state.w.y, state.w.z}, m{r.mag.x, r.mag.y, r.mag.z};
-      state.lat.add(latency_config(p), dt, w, mag_ok ? &m : nullptr, state.has_ref ? state.ref_norm : 0.0);
+      state.lat.add(latency_config(p), dt, w, mag_new ? &m : nullptr, state.has_ref ? state.ref_norm : 0.0);
     }
     freeze_bias_ = p.bias_max_rate > 0.0 && state.rate > p.bias_max_rate;
-    if (p.zaru_noise > 0.0) update_rest(p, dt, gyro_ok, r.gyro, acc_ok, r.accel);
-    const Outcome acc = acc_ok ? update_accel(p, pm::v3(r.accel), dt) : Outcome::kDone;
+    if (p.zaru_noise > 0.0) update_rest(p, dt, gyro_ok && !gyro_held, r.gyro, acc_new, r.accel);
+    if (acc_ok && !acc_new) out.status |= ATT_ST_ACCEL_REJECTED;
+    if (mag_ok && !mag_new) out.status |= ATT_ST_MAG_REJECTED;
+    const Outcome acc = acc_new ? update_accel(p, pm::v3(r.accel), dt) : Outcome::kDone;
     if (acc == Outcome::kLost) {  // a garbage rate integrated, say: start again from this sample
       restart_from(p, r, gyro_ok, acc_ok, mag_ok);
       out.status |= ATT_ST_RECOVERED;
@@ -410,7 +435,7 @@ class Robust {
       return;
     }
     if (acc == Outcome::kRejected) out.status |= ATT_ST_ACCEL_REJECTED;
-    if (mag_ok && !update_mag(p, pm::v3(r.mag), dt)) out.status |= ATT_ST_MAG_REJECTED;
+    if (mag_new && !update_mag(p, pm::v3(r.mag), dt)) out.status |= ATT_ST_MAG_REJECTED;
     apply_confirmed(p);
 
     Eigen::Map<Mat6> P(state.P.data());
@@ -509,6 +534,12 @@ class Robust {
     state.hist_q[static_cast<std::size_t>(state.hist_head)] = step.q;
     state.hist_dt[static_cast<std::size_t>(state.hist_head)] = dt;
     state.hist_n = std::min(state.hist_n + 1, kHistory);
+  }
+
+  // The attitude block of P grows by v (rad²) per axis: the gyro is held, the rotation meanwhile unknown.
+  void grow_attitude_covariance(double v) {
+    Eigen::Map<Mat6> P(state.P.data());
+    P.topLeftCorner<3, 3>().diagonal().array() += v;
   }
 
   // Kalman update with M rows, optional gain mask, Joseph form and reset [M03] (the shared core's); the

@@ -163,7 +163,7 @@ TEST_CASE("robust and the filters outside the benchmark on the six phone recordi
 }
 
 // The development set (tools/dev-datasets.sh): robust at its defaults against MichelObsF's reference scores
-// (MichelObsExtmagWtRep, 100 Hz, own calibration) in every group of the manifest. Measured: mean 5.196
+// (MichelObsExtmagWtRep, 100 Hz, own calibration) in every group of the manifest. Measured: mean 5.059
 // (MichelObsF 5.904); the issue's mean below 4.5 is not reached and not asserted.
 TEST_CASE("robust below MichelObsF in every group of the development set", "[tyrex][robust][dev]") {
   const std::string dev = tyrex_dev();
@@ -221,7 +221,7 @@ TEST_CASE("robust below MichelObsF in every group of the development set", "[tyr
   }
   INFO(table.str());
   CHECK(count["all"] == 84);
-  CHECK(sum["all"].first / 84 == Approx(5.196).margin(0.01));
+  CHECK(sum["all"].first / 84 == Approx(5.059).margin(0.01));
   for (const auto &[gname, v] : sum) {
     INFO(gname);
     CHECK(v.first < v.second);

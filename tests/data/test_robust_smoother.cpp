@@ -76,23 +76,24 @@ TEST_CASE("robust-smoother on the development set, every group of the manifest",
                                          "/configs/tyrex/benchmark.yaml\nfilters:\n  - {plugin: robust-smoother}\n");
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 84);
-  // Measured: mean QAD per group of the manifest (user, device, mag_perturbation, motion).
-  const std::map<std::string, double> expect = {{"all", 4.280},
-                                                {"user=guillaume", 3.731},
-                                                {"user=thibaud", 4.830},
-                                                {"device=iPhone4S", 3.963},
+  // Measured: mean QAD per group of the manifest (user, device, mag_perturbation, motion). With robust's
+  // held-reading handling (held_after 0.2 s, inherited by the passes; 4.280 without it).
+  const std::map<std::string, double> expect = {{"all", 3.852},
+                                                {"user=guillaume", 3.346},
+                                                {"user=thibaud", 4.358},
+                                                {"device=iPhone4S", 3.269},
                                                 {"device=iPhone5", 3.927},
-                                                {"device=Nexus5", 4.950},
-                                                {"dist=0", 3.661},
-                                                {"dist=1", 5.106},
-                                                {"motion=ar", 7.614},
+                                                {"device=Nexus5", 4.359},
+                                                {"dist=0", 3.324},
+                                                {"dist=1", 4.556},
+                                                {"motion=ar", 6.267},
                                                 {"motion=backpocket", 3.348},
-                                                {"motion=frontpocket", 3.278},
-                                                {"motion=phoning", 3.104},
+                                                {"motion=frontpocket", 3.245},
+                                                {"motion=phoning", 3.105},
                                                 {"motion=runninghand", 4.563},
                                                 {"motion=runningpocket", 4.708},
                                                 {"motion=swinging", 3.607},
-                                                {"motion=texting", 4.374}};
+                                                {"motion=texting", 2.755}};
   std::map<std::string, std::vector<std::string>> groups;
   {
     std::ifstream in(dev + "/manifest.csv");

@@ -70,7 +70,8 @@ TEST_CASE("robust: tilt converges from a 20 degree error as the scalar Kalman re
                                             {"zaru_noise", 0.0},
                                             {"acc_noise", sa},
                                             {"init_attitude_sigma", s0},
-                                            {"lost_sigma", 0.0}});
+                                            {"lost_sigma", 0.0},
+                                            {"held_after", 0.0}});
   const auto est = run_filter(f, r, &init);
   const double rr = (sa / kG) * (sa / kG), p0 = s0 * s0;
   for (double t : {1.0, 5.0, 20.0}) {
@@ -79,7 +80,7 @@ TEST_CASE("robust: tilt converges from a 20 degree error as the scalar Kalman re
     INFO("t = " << t << " s: error " << inclination_deg(est[k], r.truth[k]) << " deg, predicted " << predicted);
     CHECK(inclination_deg(est[k], r.truth[k]) == Approx(predicted).epsilon(0.02));
   }
-  FilterInstance d = make_filter("robust");
+  FilterInstance d = make_filter("robust", {{"held_after", 0.0}});  // noise-free readings repeat bitwise
   const auto ed = run_filter(d, r, &init);
   CHECK(angle_deg(ed.back(), r.truth.back()) < 0.5);
 }
@@ -103,6 +104,50 @@ TEST_CASE("robust recovers a constant gyro bias", "[robust][filter][bias]") {
   INFO("final bias " << b.transpose() << ", true " << spec.gyro_bias.transpose());
   CHECK((b - spec.gyro_bias).norm() < 0.1 * spec.gyro_bias.norm());
   CHECK(angle_deg(est.back(), r.truth.back()) < 1.0);
+}
+
+// Readings held across a gap (held_after): a noisy device at rest turns 90° about the vertical (1.5708 rad/s
+// for 1 s, from 5 to 6 s) while the input holds every sensor's reading of 4.5 s until 6.5 s, as a resampler
+// does across a recording gap. (1) Exactly the samples whose reading has repeated for held_after = 0.2 s or
+// more (4.7-6.5 s) are flagged accelerometer- and magnetometer-rejected, and none before. (2) Without the
+// feature the held gyro shows no turn and the held heading measurements say "no turn" too: the heading is
+// still more than 45° off 1 s after the gap (the clipped magnetometer corrects at a bounded rate). With it,
+// the attitude covariance grows by held_gyro_noise² × 1.8 s = 7.2 rad², against a heading noise variance of
+// (mag_noise / |m_h|)² = (20 / 22.8)² = 0.77 rad²: the first real magnetometer sample removes about
+// 7.2 / (7.2 + 0.77) = 90% of the turn, the rest goes at the filter's usual heading rate: within 15° 1 s after
+// the gap (measured 10.9°; 84.8° without).
+TEST_CASE("robust: a held gyro widens the attitude, held accelerometer and magnetometer readings are skipped",
+          "[robust][filter][held]") {
+  SyntheticSpec spec;
+  spec.q0 = from_euler_zyx(0.3, 0.1, -0.1);
+  spec.segments = {{5.0, Vec3::Zero()}, {1.0, Vec3(0, 0, 1.5708)}, {10.0, Vec3::Zero()}};
+  spec.gyro_noise = 0.005;
+  spec.accel_noise = 0.05;
+  spec.mag_noise = 0.5;
+  Recording r = synthesize(spec);
+  const std::size_t k0 = 450, k1 = 650;  // the held samples: k0 + 1 .. k1 repeat sample k0
+  for (std::size_t k = k0 + 1; k <= k1; ++k) {
+    r.samples[k].gyro = r.samples[k0].gyro;
+    r.samples[k].accel = r.samples[k0].accel;
+    r.samples[k].mag = r.samples[k0].mag;
+  }
+  const att_init_info init = init_with_attitude(r.truth[0]);
+  FilterInstance on = make_filter("robust"), off = make_filter("robust", {{"held_after", 0.0}});
+  std::vector<att_output> outs;
+  const auto e_on = run_filter(on, r, &init, &outs);
+  const auto e_off = run_filter(off, r, &init);
+  const uint32_t both = ATT_ST_ACCEL_REJECTED | ATT_ST_MAG_REJECTED;
+  for (std::size_t k = 1; k < r.size(); ++k) {
+    INFO("sample " << k);
+    const bool held = k >= k0 + 20 && k <= k1;
+    if (held) CHECK((outs[k].status & both) == both);
+    if (k < k0 + 20) CHECK((outs[k].status & both) == 0);
+  }
+  const std::size_t after = k1 + 100;
+  INFO("heading error 1 s after the gap: on " << heading_deg(e_on[after], r.truth[after]) << " deg, off "
+                                              << heading_deg(e_off[after], r.truth[after]) << " deg");
+  CHECK(heading_deg(e_off[after], r.truth[after]) > 45.0);
+  CHECK(heading_deg(e_on[after], r.truth[after]) < 15.0);
 }
 
 // A 20 uT field step towards east inside every gate (10-30 s) on a static device. (a) The magnetometer moves
@@ -287,7 +332,8 @@ TEST_CASE("robust: gyro_delay extrapolates the output by the gyro latency", "[ro
   for (std::size_t k = r.size() - 1; k >= lag; --k) r.samples[k].gyro = r.samples[k - lag].gyro;
   const att_init_info init = init_with_attitude(r.truth[0]);
   const double d = 0.02;
-  const std::map<std::string, double> gyro_only = {{"mode", 1.0}, {"acc_noise", 100.0}, {"zaru_noise", 0.0}};
+  const std::map<std::string, double> gyro_only = {
+      {"mode", 1.0}, {"acc_noise", 100.0}, {"zaru_noise", 0.0}, {"held_after", 0.0}};  // noise-free: repeats bitwise
   auto with_delay = [&](double v) {
     auto p = gyro_only;
     p["gyro_delay"] = v;
