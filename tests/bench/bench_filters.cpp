@@ -169,9 +169,10 @@ const int kRegistered = [] {
       benchmark::RegisterBenchmark((std::string("abi/") + id + "/per_sample").c_str(), abi_per_sample, std::string(id))
           ->Unit(benchmark::kMillisecond);
   // robust with its latency estimator evaluating every window (mag_delay_every 0, the default before 0.02 s;
-  // README.md gives the accuracy) and in 6-axis mode (no magnetometer, no estimator: the core's cost).
+  // README.md gives the accuracy), in 6-axis mode (no magnetometer, no estimator: the core's cost) and without
+  // the held-reading checks (held_after 0).
   if (registry().find("robust"))
-    for (const char *v : {"robust@mag_delay_every=0", "robust@mode=1"})
+    for (const char *v : {"robust@mag_delay_every=0", "robust@mode=1", "robust@held_after=0"})
       benchmark::RegisterBenchmark((std::string("abi/") + v + "/per_sample").c_str(), abi_per_sample, std::string(v))
           ->Unit(benchmark::kMillisecond);
   for (int block : {64, 1024, 8192})
