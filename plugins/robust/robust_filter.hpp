@@ -327,6 +327,7 @@ class Robust {
     double t;                              // s since the first attitude
     double rest_for;                       // s
     double psi_ref;                        // rad: heading of the reference field (declination)
+    double psi_sin, psi_cos;               // its sine and cosine (set with it)
     double ref_norm, ref_dip;              // uT, rad: reference field
     double ref_n;                          // samples averaged into the reference (its running mean's weight)
     double cand_norm, cand_dip, cand_for;  // candidate new field while disturbed
@@ -350,6 +351,7 @@ class Robust {
   void initialize(const Params &p, const sdk::Init &init) {
     state = State{};
     state.g = kStandardGravity;
+    state.psi_cos = 1.0;  // psi_ref = 0
     init_ = init;
     if (init.has_covariance) {
       Mat3 C;
@@ -370,6 +372,8 @@ class Robust {
       const double mh = std::hypot(m.x, m.y);
       if (pm::finite(m) && mh > 0.0) {
         state.psi_ref = std::atan2(m.x, m.y);
+        state.psi_sin = std::sin(state.psi_ref);
+        state.psi_cos = std::cos(state.psi_ref);
         state.ref_norm = pm::norm(m);
         state.ref_dip = std::atan2(-m.z, mh);
         state.has_ref = p.mag_ref_from_init;
@@ -700,7 +704,7 @@ class Robust {
     const double s_m = std::hypot(p.mag_noise, p.mag_inflation * (nm - state.ref_norm)) / hxy;
     const double sigma = std::hypot(s_m, p.mag_rate_inflation * state.rate);
     const double tan_dip = std::tan(state.ref_dip);
-    const double h0 = tan_dip * std::sin(state.psi_ref), h1 = tan_dip * std::cos(state.psi_ref);
+    const double h0 = tan_dip * state.psi_sin, h1 = tan_dip * state.psi_cos;
     const double shifted = z + state.heading_corr;
     if (state.bin_n == 0 || state.t - bin(state.bin_n - 1).t0 >= p.mag_bin) {
       if (state.bin_n == kBins) apply_oldest(p);
