@@ -144,6 +144,9 @@ constexpr PassDefault kPassDefaults[] = {
     // A smaller effective accelerometer noise (robust: 3 m/s^2): the two passes' tilt errors from external
     // acceleration lag in opposite directions and the fusion averages them.
     {"acc_noise", 2.0},
+    // robust's held-reading handling off in the passes: the smoother takes held readings out itself, before
+    // either pass sees them (smooth_gap), and widens each pass's covariance across the gap (smooth_gap_noise).
+    {"held_after", 0.0},
 };
 
 class RobustSmoother {
