@@ -68,6 +68,7 @@
 #include <algorithm>
 #include <array>
 #include <attitude/error_state_core.hpp>
+#include <attitude/plugin_frame.hpp>
 #include <attitude/plugin_math.hpp>
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
@@ -346,7 +347,7 @@ class Robust {
     bool has_attitude, has_gravity, has_a_lp, has_ref, disturbed;
   } state{};
 
-  explicit Robust(const sdk::CreateContext &ctx) : frame_(ctx.world_frame) {}
+  explicit Robust(const sdk::CreateContext &ctx) : world_(ctx.world_frame) {}
 
   void initialize(const Params &p, const sdk::Init &init) {
     state = State{};
@@ -358,7 +359,7 @@ class Robust {
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) C(i, j) = init.cov0[static_cast<std::size_t>(3 * i + j)];
       C = 0.5 * (C + C.transpose()).eval();
-      if (frame_ == ATT_FRAME_NED) {
+      if (world_.ned()) {
         const Mat3 M = rotation(pm::q_ned_from_enu());
         C = (M.transpose() * C * M).eval();
       }
@@ -368,7 +369,7 @@ class Robust {
       Eigen::Map<Mat3>(cov0_.data()) = C;
     }
     if (init.has_mag_ref) {
-      const V3 m = to_enu(pm::v3(init.mag_ref));
+      const V3 m = world_.to_enu(pm::v3(init.mag_ref));
       const double mh = std::hypot(m.x, m.y);
       if (pm::finite(m) && mh > 0.0) {
         state.psi_ref = std::atan2(m.x, m.y);
@@ -387,7 +388,7 @@ class Robust {
       state.g = p.gravity;
       state.has_gravity = true;
     }
-    if (init.has_attitude) start(p, to_enu(pm::q4(init.q0)), false);
+    if (init.has_attitude) start(p, world_.to_enu(pm::q4(init.q0)), false);
   }
 
   void update(const Params &p, const sdk::Sample &s, att_output &out) {
@@ -518,7 +519,7 @@ class Robust {
 
   void start(const Params &p, const Q &q, bool heading_unknown) {
     state.q = pm::normalized(q);
-    state.b = init_.has_gyro_bias ? to_enu_bias(pm::v3(init_.gyro_bias0)) : V3{};
+    state.b = init_.has_gyro_bias ? pm::v3(init_.gyro_bias0) : V3{};
     Eigen::Map<Mat6> P(state.P.data());
     P = initial_covariance(p, heading_unknown);
     if (init_.has_covariance) P.topLeftCorner<3, 3>() = Eigen::Map<const Mat3>(cov0_.data());
@@ -757,10 +758,6 @@ class Robust {
     freeze_bias_ = frozen;
   }
 
-  V3 to_enu(const V3 &v) const { return frame_ == ATT_FRAME_NED ? pm::rotate_inv(pm::q_ned_from_enu(), v) : v; }
-  V3 to_enu_bias(const V3 &v) const { return v; }  // body frame: the same in both world frames
-  Q to_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::conj(pm::q_ned_from_enu()) * q : q; }
-  Q from_enu(const Q &q) const { return frame_ == ATT_FRAME_NED ? pm::q_ned_from_enu() * q : q; }
 
   // The output: the state extrapolated by gyro_delay with the last rate (q ⊗ exp(ω d); the state itself,
   // and everything the measurements are compared with, stays on the gyro's clock).
@@ -770,11 +767,11 @@ class Robust {
   }
 
   void write(const Params &p, att_output &out) const {
-    out.q = pm::to_att(from_enu(output_attitude(p)));
+    out.q = pm::to_att(world_.from_enu(output_attitude(p)));
     out.gyro_bias = pm::to_att(state.b);
     const Eigen::Map<const Mat6> P(state.P.data());
     Mat3 C = P.topLeftCorner<3, 3>();
-    if (frame_ == ATT_FRAME_NED) {
+    if (world_.ned()) {
       const Mat3 M = rotation(pm::q_ned_from_enu());
       C = M * C * M.transpose();
     }
@@ -786,7 +783,7 @@ class Robust {
     if (P(0, 0) > lim || P(1, 1) > lim || (nine && P(2, 2) > lim)) out.status |= ATT_ST_CONVERGING;
   }
 
-  uint32_t frame_;
+  sdk::WorldFrame world_;  // the host's world frame; the filter computes in ENU (the gyro bias is body-frame)
   sdk::Init init_{};
   bool freeze_bias_ = false;      // this sample: bias kept as a consider state
   std::array<double, 9> cov0_{};  // init.cov0 in ENU, column-major (validated)
