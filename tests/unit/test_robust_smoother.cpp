@@ -232,10 +232,12 @@ TEST_CASE("robust-smoother's outputs depend on later samples, robust's do not", 
   const std::size_t at = r.samples.size() / 2;
   for (const char *id : {"robust", "robust-smoother"}) {
     const auto a = run(id, {}, r), b = run(id, {}, c);
-    const double moved = angle_deg(a[at], b[at]);
+    // small_angle, not angle_deg: the acos of the dot product of two bitwise equal unit quaternions is not
+    // 0 when the dot rounds below 1 (1.7e-6 deg for one ulp, seen in the clang build).
+    const double moved = small_angle(a[at], b[at]) * (180.0 / M_PI);
     INFO(id << ": output " << at << " moved " << moved << " deg");
     if (std::string(id) == "robust")
-      CHECK(moved == 0.0);
+      CHECK(a[at].coeffs() == b[at].coeffs());  // bitwise: a causal output cannot see later samples
     else
       CHECK(moved > 1e-6);
   }
