@@ -45,7 +45,7 @@
 //      (estimate + mag_delay_offset) ago, mag_delay until the estimate is known.
 //   8. A heading update in a clean field (norm and dip within tight tolerances of a reference learnt from such
 //      samples) also corrects the gyro bias above bias_max_rate, once the latency estimate is known.
-//   9. Readings held by the input across a gap (held_readings.hpp: repeated bitwise for held_after): a held
+//   9. Readings held by the input across a gap (held_readings.hpp: flagged ATT_S_*_HELD for held_after): a held
 //      accelerometer or magnetometer reading is not used; while the gyro is held no rate is integrated and the
 //      attitude covariance grows (held_gyro_noise), so the first real samples after the gap correct quickly.
 // Optional, off by default: dip gate (mag_dip_tol), confirmation delay with dropping of the pending heading
@@ -148,7 +148,7 @@ struct Params {
   double mag_delay_every;      // s: a usable window is evaluated at most this often; 0 = every sample
   double mag_clean_norm_tol;   // uT: clean field (bias learnt from the heading above bias_max_rate); 0 = off
   double mag_clean_dip_tol;    // rad: ... and dip within this of the clean reference
-  double held_after;           // s: a reading repeated bitwise this long is held (not new); 0 = off
+  double held_after;           // s: a sensor flagged held (ATT_S_*_HELD) this long is not used; 0 = off
   double held_gyro_noise;      // rad/√s: attitude process noise while the gyro is held
 };
 
@@ -296,9 +296,10 @@ class Robust {
         sdk::real<P>(46, "mag_clean_dip_tol", &P::mag_clean_dip_tol, 0.04, 0.0, 3.2, "rad",
                      "dip tolerance of the clean field (see mag_clean_norm_tol)", rt),
         sdk::real<P>(49, "held_after", &P::held_after, 0.2, 0.0, 10.0, "s",
-                     "a sensor reading repeated bitwise for this long is held by the input across a gap, not a new "
-                     "measurement: a held accelerometer or magnetometer reading is not used, and while the gyro is "
-                     "held no rate is integrated and the attitude covariance grows with held_gyro_noise; 0 = off",
+                     "a sensor the host flags as held (ATT_S_*_HELD: no new reading since the previous sample) for "
+                     "this long is taken as absent: a held accelerometer or magnetometer reading is not used, and "
+                     "while the gyro is held no rate is integrated and the attitude covariance grows with "
+                     "held_gyro_noise; 0 = off",
                      rt),
         sdk::real<P>(50, "held_gyro_noise", &P::held_gyro_noise, 2.0, 0.0, 100.0, "rad/sqrt(s)",
                      "attitude process noise added while the gyro is held (see held_after): the first real "
@@ -343,7 +344,7 @@ class Robust {
     double clean_norm, clean_dip, clean_n;  // uT, rad: reference of the clean field, and its samples
     bool has_clean;
     robust_latency::Estimator lat;                     // magnetometer latency estimator
-    robust_held::Track held_gyro, held_acc, held_mag;  // readings repeated bitwise (held_after)
+    robust_held::Track held_gyro, held_acc, held_mag;  // how long each sensor has been held (held_after)
     bool has_attitude, has_gravity, has_a_lp, has_ref, disturbed;
   } state{};
 
@@ -418,9 +419,11 @@ class Robust {
     state.t += dt;
     // Held readings (held_after): while the gyro is held the rotation is unknown (no rate is integrated, the
     // attitude covariance grows); a held accelerometer or magnetometer reading is not a measurement.
-    const bool gyro_held = gyro_ok && robust_held::held(state.held_gyro, r.gyro, dt, p.held_after);
-    const bool acc_new = acc_ok && !robust_held::held(state.held_acc, r.accel, dt, p.held_after);
-    const bool mag_new = mag_ok && !robust_held::held(state.held_mag, r.mag, dt, p.held_after);
+    using robust_held::flagged;
+    const double after = p.held_after;
+    const bool gyro_held = gyro_ok && robust_held::held(state.held_gyro, flagged(r, ATT_S_GYRO_HELD), dt, after);
+    const bool acc_new = acc_ok && !robust_held::held(state.held_acc, flagged(r, ATT_S_ACCEL_HELD), dt, after);
+    const bool mag_new = mag_ok && !robust_held::held(state.held_mag, flagged(r, ATT_S_MAG_HELD), dt, after);
     if (gyro_held) state.gyro.last = state.b;  // a held gyro gives no rate: the attitude holds (w - b = 0)
     predict(p, dt, gyro_ok && !gyro_held, r.gyro);
     if (gyro_held && dt > 0.0) grow_attitude_covariance(p.held_gyro_noise * p.held_gyro_noise * dt);

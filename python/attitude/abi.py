@@ -72,6 +72,10 @@ ATT_S_MAG = 1 << 2
 ATT_S_QSF_KNOWN = 1 << 4
 ATT_S_QSF_ACC = 1 << 5
 ATT_S_QSF_MAG = 1 << 6
+# No new reading of that sensor since the previous sample: the input repeated (or extrapolated) an older one.
+ATT_S_GYRO_HELD = 1 << 8
+ATT_S_ACCEL_HELD = 1 << 9
+ATT_S_MAG_HELD = 1 << 10
 
 # Output status bits.
 ATT_ST_CONVERGING = 1 << 0

@@ -118,9 +118,10 @@ class Recording:
             filter.initialize(mag_ref=self.mag_ref, gravity=self.gravity)
         else:
             filter.initialize()
-        # The sensor and quasi-static bits (the device's own attitude, ATT_S_DEVICE_ATTITUDE, is not passed through
-        # the host API).
-        keep = abi.ATT_S_GYRO | abi.ATT_S_ACCEL | abi.ATT_S_MAG | abi.ATT_S_QSF_KNOWN | abi.ATT_S_QSF_ACC | abi.ATT_S_QSF_MAG
+        # The sensor, quasi-static and held-reading bits (the device's own attitude, ATT_S_DEVICE_ATTITUDE, is not
+        # passed through the host API).
+        keep = (abi.ATT_S_GYRO | abi.ATT_S_ACCEL | abi.ATT_S_MAG | abi.ATT_S_QSF_KNOWN | abi.ATT_S_QSF_ACC |
+                abi.ATT_S_QSF_MAG | abi.ATT_S_GYRO_HELD | abi.ATT_S_ACCEL_HELD | abi.ATT_S_MAG_HELD)
         return filter.update_batch(t_ns=self.t_ns, gyro=self.gyro, accel=self.accel, mag=self.mag,
                                    flags=self.flags & keep).q
 

@@ -9,6 +9,15 @@ int abi_layout_checked(void);
 #endif
 typedef char non_causal_is_capability_bit_10[ATT_CAP_NON_CAUSAL == ((uint64_t)1 << 10) ? 1 : -1];
 
+/* Revision 3: the held-reading sample flags, bits 8-10 of att_sample.valid (bit 7 stays free). */
+#if ATT_HEADER_REVISION < 3
+#error "attitude/plugin.h: expected header revision 3 or later"
+#endif
+typedef char held_flags_are_bits_8_to_10[(ATT_S_GYRO_HELD == (1u << 8) && ATT_S_ACCEL_HELD == (1u << 9) &&
+                                          ATT_S_MAG_HELD == (1u << 10))
+                                             ? 1
+                                             : -1];
+
 int main(void) {
   att_sample s;
   s.hdr.type = ATT_T_SAMPLE;

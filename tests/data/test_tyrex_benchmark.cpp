@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <set>
 #include <sstream>
@@ -300,4 +301,52 @@ TEST_CASE("the 100 Hz grid has the reference's number of samples on every record
     CHECK(r.size() == it->second.grid);
     CHECK(r.info.at("grid_samples") == std::to_string(it->second.grid));
   }
+}
+
+// The held-reading flags (ATT_S_*_HELD) of the grid with gaps: hold: a flagged sensor repeats the previous
+// sample's reading bitwise, and on every recording the stretches held for 0.2 s or more (robust's held_after)
+// are exactly those whose reading repeats bitwise for 0.2 s or more, the test robust applied before the flags.
+TEST_CASE("held readings are flagged exactly where the grid repeats a sensor's reading", "[tyrex][benchmark]") {
+  TyrexOptions o;
+  o.root = benchmark().root;
+  o.wmm_folder = test::dataset_file("wmm");
+  o.gaps = TyrexOptions::Gaps::hold;
+  std::vector<std::string> notices;
+  TyrexCalibrationCache cache;
+  const auto entries = tyrex_selection(o, notices);
+  REQUIRE(entries.size() == benchmark().recordings);
+  struct Sensor {
+    uint32_t bit, held;
+    att_vec3 att_sample::*v;
+  };
+  const Sensor sensors[] = {{ATT_S_GYRO, ATT_S_GYRO_HELD, &att_sample::gyro},
+                            {ATT_S_ACCEL, ATT_S_ACCEL_HELD, &att_sample::accel},
+                            {ATT_S_MAG, ATT_S_MAG_HELD, &att_sample::mag}};
+  std::size_t flagged_total = 0, long_runs = 0;
+  for (const auto &e : entries) {
+    INFO(e.recording);
+    const Recording r = build_tyrex_recording(o, e, cache);
+    for (const Sensor &s : sensors) {
+      double flagged_for = 0, repeated_for = 0;
+      std::size_t wrong_flag = 0, disagree = 0;
+      for (std::size_t k = 1; k < r.samples.size(); ++k) {
+        const att_sample &a = r.samples[k], &b = r.samples[k - 1];
+        if (!(a.valid & s.bit)) continue;
+        const double dt = 1e-9 * static_cast<double>(a.t_ns - b.t_ns);
+        const bool same = (b.valid & s.bit) && std::memcmp(&(a.*s.v), &(b.*s.v), sizeof(att_vec3)) == 0;
+        const bool flagged = (a.valid & s.held) != 0;
+        wrong_flag += flagged && !same;
+        flagged_total += flagged;
+        flagged_for = flagged ? flagged_for + dt : 0.0;
+        repeated_for = same ? repeated_for + dt : 0.0;
+        const bool long_flagged = flagged_for >= 0.2 - 1e-9, long_repeated = repeated_for >= 0.2 - 1e-9;
+        disagree += long_flagged != long_repeated;
+        long_runs += long_flagged;
+      }
+      CHECK(wrong_flag == 0);
+      CHECK(disagree == 0);
+    }
+  }
+  CHECK(flagged_total > 0);
+  if (benchmark().recordings == 84) CHECK(long_runs > 0);  // the dev set's gaps: something to agree on
 }

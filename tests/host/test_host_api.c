@@ -540,10 +540,16 @@ static void test_outputs_and_flags(void) {
   CHECK_RC(atth_filter_push_s(m, 0.13, g, a, mg, ATT_S_QSF_KNOWN | ATT_S_QSF_ACC), ATT_OK, NULL);
   CHECK_RC(atth_filter_status(m, &st, NULL), ATT_OK, NULL);
   CHECK(!(st & ATT_ST_MAG_SKIPPED));
+  /* held readings (revision 3): accepted with their vectors */
+  CHECK_RC(atth_filter_push_s(m, 0.135, g, a, mg, ATT_S_GYRO_HELD | ATT_S_ACCEL_HELD | ATT_S_MAG_HELD), ATT_OK, NULL);
   /* refused flags */
   CHECK_RC(atth_filter_push_s(m, 0.14, g, a, NULL, ATT_S_MAG), ATT_E_INVALID_ARG,
            "flags name mag but its vector is NULL");
   CHECK_RC(atth_filter_push_s(m, 0.14, g, a, mg, 1u << 20), ATT_E_INVALID_ARG, "unknown or unsupported flag bits");
+  CHECK_RC(atth_filter_push_s(m, 0.14, g, a, NULL, ATT_S_MAG_HELD), ATT_E_INVALID_ARG,
+           "flags mark mag held (ATT_S_*_HELD) but the sample has no mag reading");
+  CHECK_RC(atth_filter_push_s(m, 0.14, g, NULL, mg, ATT_S_GYRO | ATT_S_MAG | ATT_S_ACCEL_HELD), ATT_E_INVALID_ARG,
+           "flags mark accel held");
   CHECK_RC(atth_filter_push_s(m, 0.14, g, a, mg, ATT_S_DEVICE_ATTITUDE), ATT_E_INVALID_ARG, "unsupported");
   CHECK_RC(atth_filter_push_s(m, NAN, g, a, mg, 0), ATT_E_INVALID_ARG, "t is not finite");
   CHECK_RC(atth_filter_push_s(m, 1e10, g, a, mg, 0), ATT_E_INVALID_ARG, "int64 ns range");

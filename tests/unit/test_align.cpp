@@ -59,6 +59,17 @@ TEST_CASE("zero-order hold takes the last sample at or before each grid time", "
   CHECK(v[6].y() == 6);
 }
 
+// held_mask: 1 exactly where the grid time's last sample is the previous grid time's (no new reading since);
+// a repeated value that is a new sample is not held, and neither is a grid time before the first sample.
+TEST_CASE("held_mask marks the grid times that repeat the previous grid time's sample", "[align]") {
+  const Vec3Stream s = stream({0.0, 0.1, 0.25, 0.26}, {1, 1, 3, 4});  // sample 1 repeats sample 0's value
+  const std::vector<double> grid = {-0.1, -0.05, 0.0, 0.05, 0.1, 0.2, 0.25, 0.3, 0.4};
+  const std::vector<uint8_t> expected = {0, 0, 0, 1, 0, 1, 0, 0, 1};
+  CHECK(held_mask(s, grid) == expected);
+  CHECK(held_mask(s, {}).empty());
+  CHECK(held_mask(Vec3Stream{}, {0.0, 1.0}) == std::vector<uint8_t>{0, 0});
+}
+
 TEST_CASE("causal linear extrapolation uses the last two samples", "[align]") {
   const Vec3Stream s = stream({0.0, 1.0, 2.0}, {0, 10, 30});
   const auto v = extrapolate_linear(s, {0.5, 1.0, 1.5, 2.5});

@@ -70,8 +70,7 @@ TEST_CASE("robust: tilt converges from a 20 degree error as the scalar Kalman re
                                             {"zaru_noise", 0.0},
                                             {"acc_noise", sa},
                                             {"init_attitude_sigma", s0},
-                                            {"lost_sigma", 0.0},
-                                            {"held_after", 0.0}});
+                                            {"lost_sigma", 0.0}});
   const auto est = run_filter(f, r, &init);
   const double rr = (sa / kG) * (sa / kG), p0 = s0 * s0;
   for (double t : {1.0, 5.0, 20.0}) {
@@ -80,7 +79,7 @@ TEST_CASE("robust: tilt converges from a 20 degree error as the scalar Kalman re
     INFO("t = " << t << " s: error " << inclination_deg(est[k], r.truth[k]) << " deg, predicted " << predicted);
     CHECK(inclination_deg(est[k], r.truth[k]) == Approx(predicted).epsilon(0.02));
   }
-  FilterInstance d = make_filter("robust", {{"held_after", 0.0}});  // noise-free readings repeat bitwise
+  FilterInstance d = make_filter("robust");
   const auto ed = run_filter(d, r, &init);
   CHECK(angle_deg(ed.back(), r.truth.back()) < 0.5);
 }
@@ -107,9 +106,11 @@ TEST_CASE("robust recovers a constant gyro bias", "[robust][filter][bias]") {
 }
 
 // Readings held across a gap (held_after): a noisy device at rest turns 90° about the vertical (1.5708 rad/s
-// for 1 s, from 5 to 6 s) while the input holds every sensor's reading of 4.5 s until 6.5 s, as a resampler
-// does across a recording gap. (1) Exactly the samples whose reading has repeated for held_after = 0.2 s or
-// more (4.7-6.5 s) are flagged accelerometer- and magnetometer-rejected, and none before. (2) Without the
+// for 1 s, from 5 to 6 s) while the input holds every sensor's reading of 4.5 s until 6.5 s and flags them
+// held (ATT_S_*_HELD), as the host's resampler does across a recording gap. (1) Exactly the samples held for
+// held_after = 0.2 s or more (4.7-6.5 s) are flagged accelerometer- and magnetometer-rejected, and none
+// before. (1b) The same repeated readings without the flags are measurements: the outputs are bitwise those of
+// held_after 0 (a reading that repeats is not taken as held on its own). (2) Without the
 // feature the held gyro shows no turn and the held heading measurements say "no turn" too: the heading is
 // still more than 45° off 1 s after the gap (the clipped magnetometer corrects at a bounded rate). With it,
 // the attitude covariance grows by held_gyro_noise² × 1.8 s = 7.2 rad², against a heading noise variance of
@@ -131,11 +132,20 @@ TEST_CASE("robust: a held gyro widens the attitude, held accelerometer and magne
     r.samples[k].accel = r.samples[k0].accel;
     r.samples[k].mag = r.samples[k0].mag;
   }
+  const Recording unflagged = r;
+  for (std::size_t k = k0 + 1; k <= k1; ++k) r.samples[k].valid |= ATT_S_GYRO_HELD | ATT_S_ACCEL_HELD | ATT_S_MAG_HELD;
   const att_init_info init = init_with_attitude(r.truth[0]);
   FilterInstance on = make_filter("robust"), off = make_filter("robust", {{"held_after", 0.0}});
+  FilterInstance plain = make_filter("robust");
   std::vector<att_output> outs;
   const auto e_on = run_filter(on, r, &init, &outs);
   const auto e_off = run_filter(off, r, &init);
+  const auto e_plain = run_filter(plain, unflagged, &init);
+  REQUIRE(e_plain.size() == e_off.size());
+  for (std::size_t k = 0; k < e_off.size(); ++k) {
+    INFO("sample " << k);
+    REQUIRE(std::memcmp(e_plain[k].coeffs().data(), e_off[k].coeffs().data(), 4 * sizeof(double)) == 0);
+  }
   const uint32_t both = ATT_ST_ACCEL_REJECTED | ATT_ST_MAG_REJECTED;
   for (std::size_t k = 1; k < r.size(); ++k) {
     INFO("sample " << k);
@@ -333,7 +343,7 @@ TEST_CASE("robust: gyro_delay extrapolates the output by the gyro latency", "[ro
   const att_init_info init = init_with_attitude(r.truth[0]);
   const double d = 0.02;
   const std::map<std::string, double> gyro_only = {
-      {"mode", 1.0}, {"acc_noise", 100.0}, {"zaru_noise", 0.0}, {"held_after", 0.0}};  // noise-free: repeats bitwise
+      {"mode", 1.0}, {"acc_noise", 100.0}, {"zaru_noise", 0.0}};
   auto with_delay = [&](double v) {
     auto p = gyro_only;
     p["gyro_delay"] = v;

@@ -61,8 +61,9 @@ extern "C" {
  * layout and needs no negotiation (a capability bit, a sample flag, a result code), so that code can
  * require it at compile time: #if ATT_HEADER_REVISION >= 2. Never reused.
  *   1: the interface version 1 release (that header does not define ATT_HEADER_REVISION).
- *   2: ATT_CAP_NON_CAUSAL. */
-#define ATT_HEADER_REVISION 2u
+ *   2: ATT_CAP_NON_CAUSAL.
+ *   3: ATT_S_GYRO_HELD, ATT_S_ACCEL_HELD, ATT_S_MAG_HELD. */
+#define ATT_HEADER_REVISION 3u
 /* The only symbol a plugin exports (an att_negotiate_fn). */
 #define ATT_ENTRY_SYMBOL "attitude_negotiate"
 
@@ -219,7 +220,15 @@ enum {
   ATT_S_DEVICE_ATTITUDE = 1u << 3, /* device_q: an attitude the device itself reported (e.g. the OS's) */
   ATT_S_QSF_KNOWN = 1u << 4,       /* the host ran quasi-static detectors: the next two bits are meaningful */
   ATT_S_QSF_ACC = 1u << 5,         /* accelerometer quasi-static: no external acceleration detected */
-  ATT_S_QSF_MAG = 1u << 6          /* magnetic field quasi-static: no disturbance detected */
+  ATT_S_QSF_MAG = 1u << 6,         /* magnetic field quasi-static: no disturbance detected */
+  /* Revision 3. The sensor's field is valid, but no new reading of that sensor arrived since the previous
+   * sample of this instance: the host resampled the sensor onto a uniform grid and repeated (or, for the
+   * magnetometer, extrapolated) an older reading across a gap. A host that does not resample never sets
+   * them; a filter that ignores them treats the value as a new measurement (the behaviour before revision 3).
+   * A filter may count how long a sensor has been held (the sum of the samples' steps) and stop trusting it. */
+  ATT_S_GYRO_HELD = 1u << 8,
+  ATT_S_ACCEL_HELD = 1u << 9,
+  ATT_S_MAG_HELD = 1u << 10
 };
 typedef struct att_sample {
   att_header hdr;    /* ATT_T_SAMPLE */

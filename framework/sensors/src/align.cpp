@@ -71,6 +71,17 @@ std::vector<Vec3> hold(const Vec3Stream &s, const std::vector<double> &grid, dou
   return out;
 }
 
+std::vector<uint8_t> held_mask(const Vec3Stream &s, const std::vector<double> &grid) {
+  std::vector<uint8_t> held(grid.size(), 0);
+  std::ptrdiff_t previous = -1;
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    const std::ptrdiff_t j = last_at_or_before(s.t, grid[k]);
+    held[k] = (k > 0 && j >= 0 && j == previous) ? 1 : 0;
+    previous = j;
+  }
+  return held;
+}
+
 std::size_t count_stale(const Vec3Stream &s, const std::vector<double> &grid, double max_age_s) {
   std::size_t n = 0;
   if (!(max_age_s > 0)) return 0;

@@ -205,6 +205,7 @@ struct OnGrid {
   std::vector<double> grid, t;  // s: phone clock, mocap clock (grid + the time alignment)
   std::vector<Vec3> a, w, m;    // held (the magnetometer maybe extrapolated); NaN where stale and dropped
   std::vector<Quat> os;         // the OS attitude slerped, NaN where none
+  std::vector<uint8_t> held_a, held_w, held_m;  // 1: no new reading since the previous grid time (held_mask)
   std::size_t stale_a = 0, stale_w = 0, stale_m = 0;
   Span span;
 };
@@ -219,6 +220,9 @@ OnGrid on_grid(const TyrexOptions &o, const PhoneRecording &p, const Vec3Stream 
   g.a = hold(acc, g.grid, max_age);
   g.w = hold(gyr, g.grid, max_age);
   g.m = o.extrapolate_mag ? extrapolate_linear(mag, g.grid, max_age) : hold(mag, g.grid, max_age);
+  g.held_a = held_mask(acc, g.grid);
+  g.held_w = held_mask(gyr, g.grid);
+  g.held_m = held_mask(mag, g.grid);
   g.stale_a = count_stale(acc, g.grid, o.max_hold_s);
   g.stale_w = count_stale(gyr, g.grid, o.max_hold_s);
   g.stale_m = count_stale(mag, g.grid, o.max_hold_s);
@@ -253,6 +257,10 @@ void fill_samples(Recording &r, const TyrexOptions &o, const OnGrid &g, double t
     // A sensor without a recent sample (see max_hold_s) is absent from this sample.
     s.valid = (g.w[k].allFinite() ? uint32_t{ATT_S_GYRO} : 0u) | (g.a[k].allFinite() ? uint32_t{ATT_S_ACCEL} : 0u) |
               (g.m[k].allFinite() ? uint32_t{ATT_S_MAG} : 0u);
+    // A sensor present but without a new reading since the previous sample: held (or extrapolated).
+    s.valid |= ((s.valid & ATT_S_GYRO) && g.held_w[k] ? uint32_t{ATT_S_GYRO_HELD} : 0u) |
+               ((s.valid & ATT_S_ACCEL) && g.held_a[k] ? uint32_t{ATT_S_ACCEL_HELD} : 0u) |
+               ((s.valid & ATT_S_MAG) && g.held_m[k] ? uint32_t{ATT_S_MAG_HELD} : 0u);
     s.gyro = to_att(g.w[k]);
     s.accel = to_att(g.a[k]);
     s.mag = to_att(g.m[k]);

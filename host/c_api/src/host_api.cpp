@@ -199,7 +199,11 @@ int64_t double_ns(double t, const Where &at) {
 }
 
 constexpr uint32_t kSensorBits = ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG;
-constexpr uint32_t kFlagBits = kSensorBits | ATT_S_QSF_KNOWN | ATT_S_QSF_ACC | ATT_S_QSF_MAG;
+constexpr uint32_t kHeldBits = ATT_S_GYRO_HELD | ATT_S_ACCEL_HELD | ATT_S_MAG_HELD;
+constexpr uint32_t kFlagBits = kSensorBits | ATT_S_QSF_KNOWN | ATT_S_QSF_ACC | ATT_S_QSF_MAG | kHeldBits;
+static_assert((ATT_S_GYRO_HELD >> 8) == ATT_S_GYRO && (ATT_S_ACCEL_HELD >> 8) == ATT_S_ACCEL &&
+                  (ATT_S_MAG_HELD >> 8) == ATT_S_MAG,
+              "each held bit is its sensor's bit shifted by 8");
 
 // The att_sample.valid word for the given vectors and flags (see atth_filter_push()).
 uint32_t valid_bits(uint32_t flags, const double *g, const double *a, const double *m, const Where &where) {
@@ -207,7 +211,7 @@ uint32_t valid_bits(uint32_t flags, const double *g, const double *a, const doub
     char buf[160];
     std::snprintf(buf, sizeof buf,
                   "%s: unknown or unsupported flag bits 0x%x (allowed: ATT_S_GYRO, ATT_S_ACCEL, "
-                  "ATT_S_MAG, ATT_S_QSF_*)",
+                  "ATT_S_MAG, ATT_S_QSF_*, ATT_S_*_HELD)",
                   where("flags").c_str(), flags & ~kFlagBits);
     fail(ATT_E_INVALID_ARG, buf);
   }
@@ -222,6 +226,13 @@ uint32_t valid_bits(uint32_t flags, const double *g, const double *a, const doub
                                             : (missing & ATT_S_ACCEL) ? "accel"
                                                                       : "mag") +
                                 " but its vector is NULL");
+  }
+  // A held bit needs its sensor in the sample (ATT_S_GYRO_HELD is bit 8, ATT_S_GYRO bit 0, and so on).
+  const uint32_t held_without = ((flags & kHeldBits) >> 8) & ~sensors;
+  if (held_without) {
+    const std::string name = (held_without & ATT_S_GYRO) ? "gyro" : (held_without & ATT_S_ACCEL) ? "accel" : "mag";
+    fail(ATT_E_INVALID_ARG,
+         where("flags") + " mark " + name + " held (ATT_S_*_HELD) but the sample has no " + name + " reading");
   }
   return (flags & ~kSensorBits) | sensors;
 }

@@ -210,6 +210,9 @@ ATTH_API atth_result atth_filter_init(atth_filter *filter, const atth_init *init
  * if any (ATT_S_QSF_KNOWN | ATT_S_QSF_ACC | ATT_S_QSF_MAG; filters with ATT_CAP_USES_QSF honour them), and
  * optionally sensor bits (ATT_S_GYRO, ATT_S_ACCEL, ATT_S_MAG): when any sensor bit is set, exactly the
  * flagged vectors are used (each must be non-NULL); when none is set, every non-NULL vector is used.
+ * A program that resamples its sensors onto a grid may also set ATT_S_GYRO_HELD, ATT_S_ACCEL_HELD or
+ * ATT_S_MAG_HELD for a vector that is an older reading repeated (no new one since the previous push); each
+ * needs its vector in the sample (ATT_E_INVALID_ARG otherwise).
  * Returns ATT_OK, ATT_W_SAMPLE_IGNORED (nothing in the sample was usable), or an error: ATT_E_BAD_STATE
  * before atth_filter_init(), ATT_E_INVALID_ARG (bad flags), ATT_E_TIME, or the plugin's (ATT_E_NUMERIC:
  * the filter reset itself). The output is then read with the getters below. */

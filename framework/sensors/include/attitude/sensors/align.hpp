@@ -33,6 +33,11 @@ std::vector<double> uniform_grid(double first, double last, double rate_hz);
 std::vector<Vec3> hold(const Vec3Stream &s, const std::vector<double> &grid, double max_age_s = 0.0,
                        std::size_t *stale = nullptr);
 
+// Per grid time, 1 where its last sample at or before it is the same sample as the previous grid time's: no
+// new reading since, so hold() repeats (and extrapolate_linear() extrapolates) an older one. 0 at the first
+// grid time and wherever there is no sample yet. The host passes it on as the ATT_S_*_HELD bits.
+std::vector<uint8_t> held_mask(const Vec3Stream &s, const std::vector<double> &grid);
+
 // How many grid times have a last sample older than max_age_s (> 0) in s: the samples hold() would drop.
 std::size_t count_stale(const Vec3Stream &s, const std::vector<double> &grid, double max_age_s);
 
