@@ -48,6 +48,12 @@
 //   9. Readings held by the input across a gap (held_readings.hpp: repeated bitwise for held_after): a held
 //      accelerometer or magnetometer reading is not used; while the gyro is held no rate is integrated and the
 //      attitude covariance grows (held_gyro_noise), so the first real samples after the gap correct quickly.
+//  10. The measurement updates (tilt, zero-rate, heading, with the magnetometer's gates and references) run at
+//      most every update_every seconds, each on the samples folded in since the last one: the low-passed
+//      specific force, the mean gyro reading at rest, the latest field, each with the variance of one sample's
+//      measurement divided by their number (the information per second unchanged; the Huber clip and the lost
+//      test keep one sample's, so that a clipped heading corrects at the same rate per second). The state and
+//      its covariance are propagated, and the latency estimator fed, at every sample.
 // Optional, off by default: dip gate (mag_dip_tol), confirmation delay with dropping of the pending heading
 // measurements at a detected onset (mag_confirm, mag_bin), a fixed latency (mag_delay_auto off),
 // rate-dependent noise (acc_rate_inflation, mag_rate_inflation).
@@ -150,6 +156,7 @@ struct Params {
   double mag_clean_dip_tol;    // rad: ... and dip within this of the clean reference
   double held_after;           // s: a reading repeated bitwise this long is held (not new); 0 = off
   double held_gyro_noise;      // rad/√s: attitude process noise while the gyro is held
+  double update_every;         // s: tilt, zero-rate and heading updates at most this often; 0 = every sample
 };
 
 // 1 − e^(−dt/τ): the gain of a first-order low-pass over one step; 1 when τ = 0.
@@ -304,6 +311,12 @@ class Robust {
                      "attitude process noise added while the gyro is held (see held_after): the first real "
                      "accelerometer and magnetometer samples after the gap correct the attitude quickly",
                      rt),
+        sdk::real<P>(51, "update_every", &P::update_every, 0.0, 0.0, 1.0, "s",
+                     "the accelerometer (tilt), zero-rate and magnetometer (heading) updates run at most this often, "
+                     "each on the samples folded in since the last one with its noise variance divided by their "
+                     "number (the information per second unchanged); the covariance is propagated every sample; "
+                     "0 = every sample",
+                     rt),
     };
   }
 
@@ -314,6 +327,7 @@ class Robust {
     double anchor;   // rad: first shifted innovation (the mean is taken about it, wrap-free)
     double sw, swz;  // Σ 1/σ², Σ (1/σ²) wrap(z + c − anchor)
     double h0, h1;   // tilt columns of the heading row
+    double fold;     // samples each of its measurements stands for (update_every; 1 at every sample)
     bool clean;      // every measurement in it was in the clean field
   };
 
@@ -344,6 +358,13 @@ class Robust {
     bool has_clean;
     robust_latency::Estimator lat;                     // magnetometer latency estimator
     robust_held::Track held_gyro, held_acc, held_mag;  // readings repeated bitwise (held_after)
+    // Samples folded into the next measurement update (update_every): time since the last one; accelerometer
+    // samples in a_lp; gyro readings at rest (their sum); magnetometer samples (their count and duration).
+    double since_update;
+    double acc_n;
+    V3 rest_sum;
+    double rest_n;
+    double mag_n, mag_dt;
     bool has_attitude, has_gravity, has_a_lp, has_ref, disturbed;
   } state{};
 
@@ -429,10 +450,13 @@ class Robust {
       state.lat.add(latency_config(p), dt, w, mag_new ? &m : nullptr, state.has_ref ? state.ref_norm : 0.0);
     }
     freeze_bias_ = p.bias_max_rate > 0.0 && state.rate > p.bias_max_rate;
-    if (p.zaru_noise > 0.0) update_rest(p, dt, gyro_ok && !gyro_held, r.gyro, acc_new, r.accel);
+    // The measurement updates run when due (update_every), each on the samples folded in since the last one.
+    const bool due = measurement_due(p, dt);
+    if (p.zaru_noise > 0.0) update_rest(p, dt, due, gyro_ok && !gyro_held, r.gyro, acc_new, r.accel);
     if (acc_ok && !acc_new) out.status |= ATT_ST_ACCEL_REJECTED;
     if (mag_ok && !mag_new) out.status |= ATT_ST_MAG_REJECTED;
-    const Outcome acc = acc_new ? update_accel(p, pm::v3(r.accel), dt) : Outcome::kDone;
+    if (acc_new && !lowpass_accel(p, pm::v3(r.accel), dt)) out.status |= ATT_ST_ACCEL_REJECTED;
+    const Outcome acc = due && state.acc_n > 0.0 ? update_tilt(p) : Outcome::kDone;
     if (acc == Outcome::kLost) {  // a garbage rate integrated, say: start again from this sample
       restart_from(p, r, gyro_ok, acc_ok, mag_ok);
       out.status |= ATT_ST_RECOVERED;
@@ -440,7 +464,16 @@ class Robust {
       return;
     }
     if (acc == Outcome::kRejected) out.status |= ATT_ST_ACCEL_REJECTED;
-    if (mag_new && !update_mag(p, pm::v3(r.mag), dt)) out.status |= ATT_ST_MAG_REJECTED;
+    if (mag_new) {
+      state.mag_n += 1.0;
+      state.mag_dt += dt;
+    }
+    if (mag_new && due) {
+      const double n = state.mag_n, mdt = state.mag_dt;
+      state.mag_n = 0.0;
+      state.mag_dt = 0.0;
+      if (!update_mag(p, pm::v3(r.mag), mdt, n)) out.status |= ATT_ST_MAG_REJECTED;
+    }
     apply_confirmed(p);
 
     Eigen::Map<Mat6> P(state.P.data());
@@ -480,6 +513,11 @@ class Robust {
     state.rest_for = 0.0;
     state.bin_n = 0;
     state.hist_n = 0;
+    state.since_update = 0.0;
+    state.acc_n = 0.0;
+    state.rest_n = 0.0;
+    state.mag_n = 0.0;
+    state.mag_dt = 0.0;
     start_from(p, r, gyro_ok, acc_ok, mag_ok);
   }
 
@@ -564,20 +602,41 @@ class Robust {
     if (state.has_a_lp) state.a_lp = pm::rotate(c.dq, state.a_lp);
   }
 
-  void update_rest(const Params &p, double dt, bool gyro_ok, const att_vec3 &gyro, bool acc_ok, const att_vec3 &acc) {
-    esk::Correction c;
-    if (esk::zero_rate_update(state, state.rest_for, {p.rest_rate, p.rest_acc, p.rest_time}, p.zaru_noise, state.g, dt,
-                              gyro_ok, gyro, acc_ok, acc, freeze_bias_, c))
-      carry(c);
+  // True when the measurement updates run at this sample: every sample with update_every 0, else once at
+  // least update_every seconds (to the nearest sample) have passed since the last time they ran.
+  bool measurement_due(const Params &p, double dt) {
+    if (!(p.update_every > 0.0)) return true;
+    state.since_update += dt;
+    if (state.since_update + 0.5 * dt < p.update_every) return false;
+    state.since_update = 0.0;
+    return true;
   }
 
-  Outcome update_accel(const Params &p, const V3 &a, double dt) {
+  // Zero-rate update: a gyro reading at rest is folded in (summed); when due, their mean is the measurement,
+  // its variance zaru_noise² divided by their number.
+  void update_rest(const Params &p, double dt, bool due, bool gyro_ok, const att_vec3 &gyro, bool acc_ok,
+                   const att_vec3 &acc) {
+    if (esk::at_rest(state.rest_for, {p.rest_rate, p.rest_acc, p.rest_time}, state.g, dt, gyro_ok, gyro, acc_ok, acc)) {
+      state.rest_sum = state.rest_n > 0.0 ? state.rest_sum + pm::v3(gyro) : pm::v3(gyro);
+      state.rest_n += 1.0;
+    }
+    if (!due || !(state.rest_n > 0.0)) return;
+    const double n = state.rest_n;
+    const V3 wm = n == 1.0 ? state.rest_sum : V3{state.rest_sum.x / n, state.rest_sum.y / n, state.rest_sum.z / n};
+    state.rest_n = 0.0;
+    esk::Correction c;
+    if (esk::zero_rate_correct(state, wm, p.zaru_noise * p.zaru_noise / n, freeze_bias_, c)) carry(c);
+  }
+
+  // One accelerometer sample into the world-frame low-pass (false: not used).
+  bool lowpass_accel(const Params &p, const V3 &a, double dt) {
     const double na = pm::norm(a);
-    if (!std::isfinite(na) || na < p.acc_free_fall * state.g) return Outcome::kRejected;
+    if (!std::isfinite(na) || na < p.acc_free_fall * state.g) return false;
     const V3 aw = pm::rotate(state.q, a);
     if (!pm::finite(aw)) {  // an overflowing reading: not used, the low-pass starts again
       state.has_a_lp = false;
-      return Outcome::kRejected;
+      state.acc_n = 0.0;
+      return false;
     }
     if (!state.has_a_lp) {
       state.a_lp = aw;
@@ -586,10 +645,20 @@ class Robust {
       const V3 a_lp = state.a_lp + lowpass_gain(dt, p.acc_lowpass) * (aw - state.a_lp);
       if (!pm::finite(a_lp)) {  // an overflowing reading: not used, the low-pass starts again
         state.has_a_lp = false;
-        return Outcome::kRejected;
+        state.acc_n = 0.0;
+        return false;
       }
       state.a_lp = a_lp;
     }
+    state.acc_n += 1.0;
+    return true;
+  }
+
+  // The tilt update on the low-passed specific force, with the acc_n samples folded into it since the last
+  // one: the variance of one sample's divided by acc_n (the lost test keeps one sample's).
+  Outcome update_tilt(const Params &p) {
+    const double n = state.acc_n;
+    state.acc_n = 0.0;
     const double nl = pm::norm(state.a_lp);
     if (!std::isfinite(nl) || !(nl > 0.0)) {
       state.has_a_lp = false;
@@ -598,8 +667,9 @@ class Robust {
     const double s_norm = p.acc_noise * std::exp(p.acc_inflation * std::sqrt(std::fabs(nl - state.g))) / nl;
     const double sigma = std::hypot(s_norm, p.acc_rate_inflation * state.rate);
     if (!std::isfinite(sigma) || !(sigma > 0.0)) return Outcome::kRejected;
+    const double v = sigma * sigma;
     esk::Correction c;
-    const Outcome o = esk::tilt_update(state, (1.0 / nl) * state.a_lp, sigma, p.lost_sigma, freeze_bias_, c);
+    const Outcome o = esk::tilt_update(state, (1.0 / nl) * state.a_lp, v / n, v, p.lost_sigma, freeze_bias_, c);
     if (o == Outcome::kDone) carry(c);
     return o;
   }
@@ -632,7 +702,9 @@ class Robust {
     return false;
   }
 
-  bool update_mag(const Params &p, const V3 &m, double dt) {
+  // The magnetometer's updates on the sample m, which stands for the n samples (dt seconds) since the last
+  // one: gates and references stepped over dt, the heading measurement weighted n times one sample's.
+  bool update_mag(const Params &p, const V3 &m, double dt, double n) {
     const double nm = pm::norm(m);
     if (!std::isfinite(nm) || nm < p.mag_norm_min || nm > p.mag_norm_max) return false;
     const double delay = mag_latency(p);
@@ -709,15 +781,16 @@ class Robust {
     const double shifted = z + state.heading_corr;
     if (state.bin_n == 0 || state.t - bin(state.bin_n - 1).t0 >= p.mag_bin) {
       if (state.bin_n == kBins) apply_oldest(p);
-      bin(state.bin_n) = Bin{state.t, shifted, 0.0, 0.0, h0, h1, true};
+      bin(state.bin_n) = Bin{state.t, shifted, 0.0, 0.0, h0, h1, n, true};
       ++state.bin_n;
     }
     Bin &b = bin(state.bin_n - 1);
-    const double w = 1.0 / (sigma * sigma);
+    const double w = n / (sigma * sigma);
     b.sw += w;
     b.swz += w * wrap_pi(shifted - b.anchor);
     b.h0 = h0;
     b.h1 = h1;
+    b.fold = n;
     b.clean = b.clean && clean;
     return true;
   }
@@ -742,9 +815,9 @@ class Robust {
     H(0, 0) = b.h0;
     H(0, 1) = b.h1;
     H(0, 2) = 1.0;
-    if (p.mag_clip > 0.0) {
+    if (p.mag_clip > 0.0) {  // the clip of one sample's measurement: a folded one corrects as its samples would
       const Eigen::Map<const Mat6> P(state.P.data());
-      const double sd = std::sqrt((H * P * H.transpose())(0, 0) + R(0, 0));
+      const double sd = std::sqrt((H * P * H.transpose())(0, 0) + b.fold / b.sw);
       z(0) = std::clamp(z(0), -p.mag_clip * sd, p.mag_clip * sd);
     }
     const Vec3 up_b = ev(pm::rotate_inv(state.q, V3{0.0, 0.0, 1.0}));
@@ -757,7 +830,6 @@ class Robust {
     kalman<1>(H, z, R, &mask);
     freeze_bias_ = frozen;
   }
-
 
   // The output: the state extrapolated by gyro_delay with the last rate (q ⊗ exp(ω d); the state itself,
   // and everything the measurements are compared with, stays on the gyro's clock).

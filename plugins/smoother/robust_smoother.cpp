@@ -147,6 +147,7 @@ constexpr PassDefault kPassDefaults[] = {
     // robust's held-reading handling off in the passes: the smoother takes held readings out itself, before
     // either pass sees them (smooth_gap), and widens each pass's covariance across the gap (smooth_gap_noise).
     {"held_after", 0.0},
+    {"update_every", 0.0},  // robust's measurement updates at every sample in the passes (their outputs as before)
 };
 
 class RobustSmoother {

@@ -283,25 +283,37 @@ struct RestTest {
   double rate, acc, time;  // rad/s, m/s², s
 };
 
-inline bool zero_rate_update(Estimate &x, double &rest_for, const RestTest &rest, double noise, double g, double dt,
-                             bool gyro_ok, const att_vec3 &gyro, bool acc_ok, const att_vec3 &acc, bool freeze_bias,
-                             Correction &out) {
+// The rest test of one sample: true when it has held for rest_time (rest_for counts the time it held).
+inline bool at_rest(double &rest_for, const RestTest &rest, double g, double dt, bool gyro_ok, const att_vec3 &gyro,
+                    bool acc_ok, const att_vec3 &acc) {
   if (!gyro_ok || !acc_ok) {
     rest_for = 0.0;
     return false;
   }
-  const Vec3 z = ev(pm::v3(gyro) - x.b);
   const double da = std::fabs(pm::norm(pm::v3(acc)) - g);
   if (!(pm::norm(pm::v3(gyro)) < rest.rate) || !(da < rest.acc)) {
     rest_for = 0.0;
     return false;
   }
   rest_for += dt;
-  if (rest_for < rest.time) return false;
+  return rest_for >= rest.time;
+}
+
+// The update itself: the measured rate wm (rad/s; one sample's, or the mean of n samples at rest) with the
+// noise variance of that measurement (σ_z², or σ_z²/n for the mean of n independent samples).
+inline bool zero_rate_correct(Estimate &x, const V3 &wm, double variance, bool freeze_bias, Correction &out) {
+  const Vec3 z = ev(wm - x.b);
   Eigen::Matrix<double, 3, 6> H = Eigen::Matrix<double, 3, 6>::Zero();
   H.rightCols<3>().setIdentity();
-  const Mat3 R = (noise * noise) * Mat3::Identity();
+  const Mat3 R = variance * Mat3::Identity();
   return kalman_update<3>(x, H, z, R, nullptr, freeze_bias, 0.0, out);
+}
+
+inline bool zero_rate_update(Estimate &x, double &rest_for, const RestTest &rest, double noise, double g, double dt,
+                             bool gyro_ok, const att_vec3 &gyro, bool acc_ok, const att_vec3 &acc, bool freeze_bias,
+                             Correction &out) {
+  if (!at_rest(rest_for, rest, g, dt, gyro_ok, gyro, acc_ok, acc)) return false;
+  return zero_rate_correct(x, pm::v3(gyro), noise * noise, freeze_bias, out);
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -325,17 +337,25 @@ inline Vec2 tilt_residual(const V3 &v) {
   return z;
 }
 
-inline Tilt tilt_update(Estimate &x, const V3 &v, double sigma, double lost_sigma, bool freeze_bias, Correction &out) {
+// variance: R's per axis (rad²); lost_variance: the one the lost test adds to P (that of one sample's
+// measurement when the update folds several samples in, so that the test does not tighten with them).
+inline Tilt tilt_update(Estimate &x, const V3 &v, double variance, double lost_variance, double lost_sigma,
+                        bool freeze_bias, Correction &out) {
   const Vec2 z = tilt_residual(v);
   Eigen::Matrix<double, 2, 6> H = Eigen::Matrix<double, 2, 6>::Zero();
   H(0, 0) = 1.0;
   H(1, 1) = 1.0;
-  const Eigen::Matrix2d R = (sigma * sigma) * Eigen::Matrix2d::Identity();
+  const Eigen::Matrix2d R = variance * Eigen::Matrix2d::Identity();
   if (lost_sigma > 0.0) {
-    const Eigen::Matrix2d S = cov(x).topLeftCorner<2, 2>() + R;
+    const Eigen::Matrix2d S = cov(x).topLeftCorner<2, 2>() + lost_variance * Eigen::Matrix2d::Identity();
     if (z.dot(S.ldlt().solve(z)) > lost_sigma * lost_sigma) return Tilt::kLost;
   }
   return kalman_update<2>(x, H, z, R, nullptr, freeze_bias, 0.0, out) ? Tilt::kDone : Tilt::kRejected;
+}
+
+inline Tilt tilt_update(Estimate &x, const V3 &v, double sigma, double lost_sigma, bool freeze_bias, Correction &out) {
+  const double variance = sigma * sigma;
+  return tilt_update(x, v, variance, variance, lost_sigma, freeze_bias, out);
 }
 
 }  // namespace attitude::esk
