@@ -311,7 +311,7 @@ class Robust {
                      "attitude process noise added while the gyro is held (see held_after): the first real "
                      "accelerometer and magnetometer samples after the gap correct the attitude quickly",
                      rt),
-        sdk::real<P>(51, "update_every", &P::update_every, 0.0, 0.0, 1.0, "s",
+        sdk::real<P>(51, "update_every", &P::update_every, 0.02, 0.0, 1.0, "s",
                      "the accelerometer (tilt), zero-rate and magnetometer (heading) updates run at most this often, "
                      "each on the samples folded in since the last one with its noise variance divided by their "
                      "number (the information per second unchanged); the covariance is propagated every sample; "

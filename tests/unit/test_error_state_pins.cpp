@@ -3,7 +3,9 @@
 // of every sample) on deterministic input, recorded with the code as it was before the shared core and the
 // cost work (git 1988417); robust's synthetic 9-axis and BROAD hashes re-recorded when mag_delay_every's default
 // became 0.02 s (issue 13 part 6: the latency estimator evaluates a window at most every 20 ms; the 6-axis and
-// fixed-latency cases, where the estimator does not run, are those of 1988417). A refactoring or a speed-up that
+// fixed-latency cases, where the estimator does not run, are those of 1988417); robust's cases run with
+// update_every 0 (unchanged hashes) and again at the defaults (update_every 0.02 s, recorded when it became the
+// default: the measurement updates at most every 20 ms on the samples folded in). A refactoring or a speed-up that
 // changes one bit of one output fails here; a change meant to change results must say so and re-record the hashes (the
 // failure message prints the new ones).
 //
@@ -142,15 +144,24 @@ TEST_CASE("mekf's outputs are bitwise those recorded before the shared error-sta
 }
 
 TEST_CASE("robust's outputs are bitwise those recorded before the shared error-state core", "[robust][pinned]") {
+  // update_every 0 (the measurement updates at every sample, the default before 0.02 s): the hashes of the
+  // code before update_every, unchanged; then the defaults (update_every 0.02 s), recorded when it became one.
   // clang-format off
   check_cases({
-    {"robust synthetic ENU", "robust", {}, ATT_FRAME_ENU, false, 0x68a1e68bcc958d4full},
-    {"robust synthetic NED", "robust", {}, ATT_FRAME_NED, false, 0x6b8f537a146f5d1cull},
-    {"robust synthetic 6axis", "robust", {{"mode", 1.0}}, ATT_FRAME_ENU, false, 0xc217874197b10e9aull},
+    {"robust synthetic ENU", "robust", {{"update_every", 0.0}}, ATT_FRAME_ENU, false, 0x68a1e68bcc958d4full},
+    {"robust synthetic NED", "robust", {{"update_every", 0.0}}, ATT_FRAME_NED, false, 0x6b8f537a146f5d1cull},
+    {"robust synthetic 6axis", "robust", {{"mode", 1.0}, {"update_every", 0.0}}, ATT_FRAME_ENU, false, 0xc217874197b10e9aull},
     {"robust synthetic confirm, dip gate, fixed latency", "robust",
      {{"mag_confirm", 1.0}, {"mag_dip_tol", 0.1}, {"mag_delay_auto", 0.0}, {"acc_rate_inflation", 0.01},
-      {"mag_rate_inflation", 0.01}}, ATT_FRAME_ENU, false, 0xf356829157a23618ull},
-    {"robust BROAD 01", "robust", {}, ATT_FRAME_ENU, true, 0x4ddccbac73dbfcfeull},
+      {"mag_rate_inflation", 0.01}, {"update_every", 0.0}}, ATT_FRAME_ENU, false, 0xf356829157a23618ull},
+    {"robust BROAD 01", "robust", {{"update_every", 0.0}}, ATT_FRAME_ENU, true, 0x4ddccbac73dbfcfeull},
+    {"robust synthetic ENU, update_every 0.02", "robust", {}, ATT_FRAME_ENU, false, 0x06be8eebdd33b0f7ull},
+    {"robust synthetic NED, update_every 0.02", "robust", {}, ATT_FRAME_NED, false, 0x5198968f4d1bd93full},
+    {"robust synthetic 6axis, update_every 0.02", "robust", {{"mode", 1.0}}, ATT_FRAME_ENU, false, 0x7423faa0fe08e259ull},
+    {"robust synthetic confirm, dip gate, fixed latency, update_every 0.02", "robust",
+     {{"mag_confirm", 1.0}, {"mag_dip_tol", 0.1}, {"mag_delay_auto", 0.0}, {"acc_rate_inflation", 0.01},
+      {"mag_rate_inflation", 0.01}}, ATT_FRAME_ENU, false, 0x8af6ed77cfce2c05ull},
+    {"robust BROAD 01, update_every 0.02", "robust", {}, ATT_FRAME_ENU, true, 0x725661d50ef93b4bull},
   });
   // clang-format on
 }

@@ -1,0 +1,23 @@
+# How often robust runs its measurement updates (update_every: the tilt, zero-rate and heading updates on the
+# samples folded in since the last one, the cost of issue 13 part 6) on the 84 recordings of the smartphone
+# development set (100 Hz, own calibration: the benchmark's input), each user scored with the value chosen on
+# the other user (docs/graph.md, "Cross-validated selection"); MichelObsF, the authors' technique, is the bar.
+# plugins/robust/README.md ("Update cost") cites the tables.
+#
+#   attitude run configs/robust/selection-update.yaml
+base: ../tyrex/benchmark.yaml
+experiment: robust-selection-update
+description: robust's measurement-update interval, chosen in sample and cross-validated by user, against MichelObsF.
+filters:
+  - plugin: robust
+    params: {update_every: [0, 0.01, 0.02, 0.03, 0.05]}
+  - plugin: fourati
+    name: MichelObsF
+    params: {beta_mode: constant, beta: 0.3, k_acc: 2, k_mag: 1}
+    gate: {threshold_uT: 15, wait_s: 2, replay_s: 3, buffer: before, replay_params: {beta: 2}}
+sinks:
+  - type: metrics
+    metrics: [qad_mean, yaw_mean, pitch_mean, roll_mean]
+    out: table
+    print: false
+    select: {by: user, metric: qad_mean}
