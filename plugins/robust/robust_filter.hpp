@@ -54,6 +54,9 @@
 //      measurement divided by their number (the information per second unchanged; the Huber clip and the lost
 //      test keep one sample's, so that a clipped heading corrects at the same rate per second). The state and
 //      its covariance are propagated, and the latency estimator fed, at every sample.
+//  11. While a magnetometer reading is not used (disturbed, waiting after a disturbance, out of range) the
+//      heading variance grows as a random walk (mag_reject_noise): the gyro's heading drifts faster during hand
+//      motion than its noise says, so the field pulls the heading back faster when it is used again.
 // Optional, off by default: dip gate (mag_dip_tol), confirmation delay with dropping of the pending heading
 // measurements at a detected onset (mag_confirm, mag_bin), a fixed latency (mag_delay_auto off),
 // rate-dependent noise (acc_rate_inflation, mag_rate_inflation).
@@ -157,6 +160,7 @@ struct Params {
   double held_after;           // s: a sensor flagged held (ATT_S_*_HELD) this long is not used; 0 = off
   double held_gyro_noise;      // rad/√s: attitude process noise while the gyro is held
   double update_every;         // s: tilt, zero-rate and heading updates at most this often; 0 = every sample
+  double mag_reject_noise;     // rad/√s: heading random walk while the field is not used (rejected, waiting)
 };
 
 // 1 − e^(−dt/τ): the gain of a first-order low-pass over one step; 1 when τ = 0.
@@ -318,6 +322,11 @@ class Robust {
                      "number (the information per second unchanged); the covariance is propagated every sample; "
                      "0 = every sample",
                      rt),
+        sdk::real<P>(52, "mag_reject_noise", &P::mag_reject_noise, 0.03, 0.0, 100.0, "rad/sqrt(s)",
+                     "heading random walk added while a magnetometer reading is not used (disturbed, waiting "
+                     "after a disturbance, out of range): the gyro's heading drifts faster than its noise says "
+                     "during hand motion, so the field corrects faster when it is used again; 0 = off",
+                     rt),
     };
   }
 
@@ -475,7 +484,10 @@ class Robust {
       const double n = state.mag_n, mdt = state.mag_dt;
       state.mag_n = 0.0;
       state.mag_dt = 0.0;
-      if (!update_mag(p, pm::v3(r.mag), mdt, n)) out.status |= ATT_ST_MAG_REJECTED;
+      if (!update_mag(p, pm::v3(r.mag), mdt, n)) {  // rejected: the heading drifts unobserved meanwhile
+        out.status |= ATT_ST_MAG_REJECTED;
+        grow_heading_covariance(p.mag_reject_noise * p.mag_reject_noise * mdt);
+      }
     }
     apply_confirmed(p);
 
@@ -586,6 +598,14 @@ class Robust {
   void grow_attitude_covariance(double v) {
     Eigen::Map<Mat6> P(state.P.data());
     P.topLeftCorner<3, 3>().diagonal().array() += v;
+  }
+
+  // The heading (world up axis) variance grows by v (rad²): the field is not used, and the gyro's heading
+  // drifts by more than its noise model says (scale factor, misalignment, bias changes in hand motion).
+  void grow_heading_covariance(double v) {
+    if (!(v > 0.0)) return;
+    Eigen::Map<Mat6> P(state.P.data());
+    P(2, 2) += v;
   }
 
   // Kalman update with M rows, optional gain mask, Joseph form and reset [M03] (the shared core's); the

@@ -148,6 +148,10 @@ constexpr PassDefault kPassDefaults[] = {
     // either pass sees them (smooth_gap), and widens each pass's covariance across the gap (smooth_gap_noise).
     {"held_after", 0.0},
     {"update_every", 0.0},  // robust's measurement updates at every sample in the passes (their outputs as before)
+    // robust's heading random walk while the field is not used off in the passes: the fusion already weights
+    // the other pass there, and widening each pass's heading made the fused attitude worse (phones 3.613 ->
+    // 3.648, BROAD 13 trials 1.963 -> 2.030 at robust's 0.03 rad/sqrt(s)).
+    {"mag_reject_noise", 0.0},
 };
 
 class RobustSmoother {

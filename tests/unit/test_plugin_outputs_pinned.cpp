@@ -154,14 +154,22 @@ const std::map<std::string, uint64_t> &pinned() {
       {"renaudin ned data nomag", 0x8cbad10106b5466cull},
       {"renaudin ned given mag", 0x8eef6df5bf232bceull},
       {"renaudin ned given nomag", 0x8b2272edc64bde9cull},
-      {"robust enu data mag", 0xedd978d134aec48cull},
+      {"robust enu data mag", 0x0485d29d8da17399ull},
       {"robust enu data nomag", 0xf3bbe6c4dec71dcbull},
-      {"robust enu given mag", 0x7844ca9fb40835eaull},
+      {"robust enu given mag", 0x67e60fe3eb313cf3ull},
       {"robust enu given nomag", 0xfad27a91db153cbbull},
-      {"robust ned data mag", 0x6a9380f531d5c383ull},
+      {"robust ned data mag", 0x7cf4195ac38d42f1ull},
       {"robust ned data nomag", 0x2e0de27008e032eaull},
-      {"robust ned given mag", 0xfecaeac7ff2ec449ull},
+      {"robust ned given mag", 0x388e6895ca17915eull},
       {"robust ned given nomag", 0x03b73064a476dd02ull},
+      {"robust enu data mag mag_reject_noise=0", 0xedd978d134aec48cull},
+      {"robust enu data nomag mag_reject_noise=0", 0xf3bbe6c4dec71dcbull},
+      {"robust enu given mag mag_reject_noise=0", 0x7844ca9fb40835eaull},
+      {"robust enu given nomag mag_reject_noise=0", 0xfad27a91db153cbbull},
+      {"robust ned data mag mag_reject_noise=0", 0x6a9380f531d5c383ull},
+      {"robust ned data nomag mag_reject_noise=0", 0x2e0de27008e032eaull},
+      {"robust ned given mag mag_reject_noise=0", 0xfecaeac7ff2ec449ull},
+      {"robust ned given nomag mag_reject_noise=0", 0x03b73064a476dd02ull},
       {"robust enu data mag update_every=0", 0xb24af6616047c12bull},
       {"robust enu data nomag update_every=0", 0xbff82ccfe4c477c7ull},
       {"robust enu given mag update_every=0", 0x56a44fe905c5fa98ull},
@@ -277,9 +285,11 @@ TEST_CASE("every project filter's outputs are pinned bit for bit on synthetic in
   variants.push_back({"ekf", {{"residual", 1}}, "residual=es"});
   variants.push_back({"choukroun", {{"process_noise", 1}}, "process_noise=continuous"});
   variants.push_back({"choukroun", {{"pseudo_measurement", 1}}, "pseudo_measurement=projected"});
-  // robust with its measurement updates at every sample (its default before update_every 0.02 s: the hashes of
-  // that code, unchanged).
-  variants.push_back({"robust", {{"update_every", 0}}, "update_every=0"});
+  // robust with its measurement updates at every sample (its default before update_every 0.02 s) and no heading
+  // random walk while the field is rejected (its default before mag_reject_noise 0.03): the hashes of that
+  // code, unchanged; and with update_every 0.02 s alone (the defaults before mag_reject_noise).
+  variants.push_back({"robust", {{"update_every", 0}, {"mag_reject_noise", 0}}, "update_every=0"});
+  variants.push_back({"robust", {{"mag_reject_noise", 0}}, "mag_reject_noise=0"});
 
   int checked = 0, missing = 0, skipped = 0;
   for (const Variant &v : variants) {

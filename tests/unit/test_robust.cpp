@@ -210,6 +210,51 @@ TEST_CASE("robust: a magnetic disturbance moves only the heading, bounded by the
   CHECK(tilt_new < 0.05);
 }
 
+// mag_reject_noise: while the field is not used, the heading variance grows as a random walk. A static noisy
+// device whose field is disturbed far outside the norm gate from 10 to 20 s (60 uT added; mag_new_time 0, so
+// that it is never taken as a new field): before 10 s the runs with and without it are bitwise the same; at
+// 19.5 s the output's heading variance (world up, cov[8]) exceeds the run without it by mag_reject_noise² × 9.5 s
+// (to 2%: on a static device the tilt updates barely couple into the heading); and the rejected samples are
+// flagged in both.
+TEST_CASE("robust: the heading variance grows by mag_reject_noise while the field is rejected",
+          "[robust][filter][disturbance]") {
+  SyntheticSpec spec;
+  spec.q0 = from_euler_zyx(0.7, -0.1, 0.2);
+  spec.duration_s = 30;
+  spec.gyro_noise = 0.002;
+  spec.accel_noise = 0.05;
+  spec.mag_noise = 0.3;
+  spec.mag_disturbance = [](double t) { return (t >= 10 && t < 20) ? Vec3(60, 0, 0) : Vec3::Zero(); };
+  const Recording r = synthesize(spec);
+  const double q = 0.03;
+  for (const double every : {0.0, 0.02}) {  // every sample, and the default update_every
+    INFO("update_every " << every);
+    FilterInstance on = make_filter("robust", {{"mag_new_time", 0.0}, {"mag_reject_noise", q}, {"update_every", every}});
+    FilterInstance off = make_filter("robust", {{"mag_new_time", 0.0}, {"mag_reject_noise", 0.0}, {"update_every", every}});
+    std::vector<att_output> o_on, o_off;
+    run_filter(on, r, nullptr, &o_on);
+    run_filter(off, r, nullptr, &o_off);
+    REQUIRE(o_on.size() == r.size());
+    const std::size_t k10 = 1000, k195 = 1950;
+    for (std::size_t k = 0; k < k10; ++k) {
+      INFO("sample " << k);
+      REQUIRE(std::memcmp(o_on[k].cov, o_off[k].cov, sizeof o_on[k].cov) == 0);
+    }
+    std::size_t rejected = 0;
+    for (std::size_t k = k10 + 1; k <= k195; ++k) {
+      const bool on_rejected = (o_on[k].status & ATT_ST_MAG_REJECTED) != 0;
+      REQUIRE(on_rejected == ((o_off[k].status & ATT_ST_MAG_REJECTED) != 0));
+      rejected += on_rejected ? 1 : 0;
+    }
+    // Every sample is rejected at update_every 0; at 0.02 s the updates that run (one in two at 100 Hz).
+    CHECK(rejected == (every > 0.0 ? 475u : 950u));
+    // The variance grown over the rejected updates' durations: 9.5 s (at 0.02 s to within one interval).
+    const double grown = o_on[k195].cov[8] - o_off[k195].cov[8], expected = q * q * 9.5;
+    INFO("heading variance grown by " << grown << " rad^2, expected " << expected);
+    CHECK(grown == Approx(expected).epsilon(0.02));
+  }
+}
+
 // External acceleration: a horizontal 3 m/s² oscillation at 1 Hz (walking-like). The world-frame low-pass
 // averages it out, so the tilt error stays below the raw accelerometer's tilt deviation atan(3/g) = 17°
 // divided by 10.
