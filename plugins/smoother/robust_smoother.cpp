@@ -21,6 +21,12 @@
 //      smooth_align off: the field as measured, latency 0). The backward pass starts where the forward pass
 //      ended: at its last attitude and covariance (smooth_attitude_prior; off: TRIAD on its first sample), with
 //      its last gyro bias negated (smooth_bias_prior) and its learnt field references (smooth_ref_prior).
+//   2b. Forward again (smooth_restart, on the first call only): robust over the samples from the backward
+//      pass's estimate of the first sample: its attitude (unless initialize() gave one, which is kept) and its
+//      gyro bias (negated) with the bias's
+//      covariance (the first forward pass started with initialize()'s bias and learnt it over tens of
+//      seconds, the backward pass ends with the bias learnt over the whole recording); per the option also its
+//      attitude covariance and field references. This forward pass is the one fused.
 //   3. Fusion per sample (two-filter smoother, [FP69]; the multiplicative error as [MC14]): with
 //      q_b = exp(δ) ⊗ q_f (δ a world-frame rotation vector) and the attitude-error covariances P_f, P_b of the
 //      two outputs, the information-weighted mean about the midpoint q_m = exp(δ/2) ⊗ q_f:
@@ -55,6 +61,8 @@ namespace {
 using attitude::sdk::ParamBinding;
 
 enum class Pass : int { kFused = 0, kForward = 1, kBackward = 2 };
+// What the forward pass starts again from, after the backward pass (smooth_restart).
+enum class Restart : int { kOff = 0, kBias = 1, kCovariance = 2, kAll = 3 };
 
 struct SmootherParams : ::Params {
   Pass pass;            // what is output (diagnostics: one pass alone)
@@ -63,6 +71,7 @@ struct SmootherParams : ::Params {
   bool bias_prior;      // the backward pass starts with the forward's last gyro bias (negated)
   bool ref_prior;       // ... with the forward's learnt field references
   bool attitude_prior;  // ... at the forward's last attitude and covariance
+  Restart restart;      // the forward pass run again from the backward pass's estimate of the first sample
   double gap;           // s: a reading repeated bitwise for longer than this is a held one (sensor absent)
   double gap_noise;     // rad/√s: attitude random walk while the gyro is absent
   double mask_norm;     // uT: the field is masked where its norm is farther from the recording's median; 0 = off
@@ -137,10 +146,10 @@ constexpr PassDefault kPassDefaults[] = {
     // The field's reference (norm, dip) learnt over 100 s (robust: 20 s): a disturbed stretch accepted within
     // the tolerance drags it less.
     {"mag_ref_tau", 100.0},
-    // A tighter norm gate (robust: 15 uT) and heading innovations clipped at 0.25 sigma (robust: 0.7): each
+    // A tighter norm gate (robust: 15 uT) and heading innovations clipped at 0.35 sigma (robust: 0.7): each
     // pass trusts a doubtful field less, the other pass covers the stretches it leaves to the gyro.
     {"mag_norm_tol", 10.0},
-    {"mag_clip", 0.25},
+    {"mag_clip", 0.35},
     // A smaller effective accelerometer noise (robust: 3 m/s^2): the two passes' tilt errors from external
     // acceleration lag in opposite directions and the fusion averages them.
     {"acc_noise", 2.0},
@@ -196,6 +205,11 @@ class RobustSmoother {
     v.push_back(sdk::boolean<Params>(105, "smooth_attitude_prior", &Params::attitude_prior, true,
                                      "the backward pass starts at the forward pass's last attitude and its covariance; "
                                      "off: from its first sample (TRIAD)"));
+    v.push_back(sdk::enumeration<Params, Restart>(
+        112, "smooth_restart", &Params::restart, Restart::kBias, {"off", "bias", "covariance", "all"},
+        "after the backward pass, the forward pass runs again from the backward pass's estimate at the first "
+        "sample: bias = its attitude and gyro bias with the bias's covariance; covariance = also its attitude "
+        "covariance; all = also its field references; off = the forward pass once, from initialize()'s"));
     v.push_back(sdk::real<Params>(106, "smooth_gap", &Params::gap, 0.1, 0.0, 10.0, "s",
                                   "a sensor whose reading repeats bitwise for longer than this was held by the "
                                   "input across a gap: after its first sample the run is taken as absent; 0 = off"));
@@ -225,6 +239,7 @@ class RobustSmoother {
 
   void initialize(const Params &p, const sdk::Init &init) {
     init_ = init;
+    started_ = false;
     forward_.initialize(pass_params(p), init);
   }
 
@@ -251,6 +266,7 @@ class RobustSmoother {
       fuse_all(p, fwd, bwd, out, q, have);
     }
     lead(p, samples, n, q, have, rate, out);
+    started_ = started_ || n > 0;
   }
 
  private:
@@ -264,9 +280,25 @@ class RobustSmoother {
   // Steps 1-2: the forward pass (continuing from forward_) and the backward pass.
   void passes(const Params &p, const sdk::Sample *samples, std::size_t n, std::vector<att_output> &fwd,
               std::vector<att_output> &bwd, std::vector<pm::V3> &rate) {
+    bwd.assign(n, blank());
+    forward(p, samples, n, fwd, rate);
+    Robust::State end{};
+    if (n > 0) backward(p, samples, n, fwd[n - 1], bwd, end);
+    if (p.restart != Restart::kOff && !started_ && n > 0 && has_attitude(bwd[0])) {
+      restarted(p, bwd[0], end);
+      forward(p, samples, n, fwd, rate);
+    }
+    if (p.drift > 0.0) {
+      aged(p, samples, n, fwd, false);
+      aged(p, samples, n, bwd, true);
+    }
+  }
+
+  // Step 1: the forward pass over the samples, from forward_'s state.
+  void forward(const Params &p, const sdk::Sample *samples, std::size_t n, std::vector<att_output> &fwd,
+               std::vector<pm::V3> &rate) {
     const ::Params fp = pass_params(p);
     fwd.assign(n, blank());
-    bwd.assign(n, blank());
     rate.assign(n, pm::V3{});
     double absent = 0.0;  // s without the gyro
     for (std::size_t k = 0; k < n; ++k) {
@@ -275,10 +307,39 @@ class RobustSmoother {
       forward_.update(fp, samples[k], fwd[k]);
       rate[k] = forward_.state.w;
     }
-    if (n > 0) backward(p, samples, n, fwd[n - 1], bwd);
-    if (p.drift > 0.0) {
-      aged(p, samples, n, fwd, false);
-      aged(p, samples, n, bwd, true);
+  }
+
+  // Step 2b (smooth_restart): the forward pass starts again at the backward pass's estimate of the first
+  // sample (`b`; `e` its state at the end of the reversed recording): its attitude and gyro bias (negated:
+  // the reversed gyro is -w) with the bias's covariance, and per the option the attitude's covariance
+  // (else init_attitude_sigma) and the field references it learnt. An attitude given by initialize() is
+  // kept, with its covariance: only the bias (and the references) come from the backward pass.
+  void restarted(const Params &p, const att_output &b, const Robust::State &e) {
+    sdk::Init fi = init_;
+    if (!init_.has_attitude) {  // a given initial attitude (and covariance) is kept: only the bias is new
+      fi.has_attitude = true;
+      fi.q0 = b.q;
+      fi.has_covariance = p.restart != Restart::kBias && (b.valid & ATT_O_COVARIANCE);
+      for (int i = 0; i < 9; ++i) fi.cov0[static_cast<std::size_t>(i)] = b.cov[i];
+    }
+    fi.has_gyro_bias = true;
+    fi.gyro_bias0 = {-e.b.x, -e.b.y, -e.b.z};
+    forward_.initialize(pass_params(p), fi);
+    auto &f = forward_.state;
+    Eigen::Map<Eigen::Matrix<double, 6, 6>> P(f.P.data());
+    P.bottomRightCorner<3, 3>() = Eigen::Map<const Eigen::Matrix<double, 6, 6>>(e.P.data()).bottomRightCorner<3, 3>();
+    if (p.restart != Restart::kAll) return;
+    if (e.has_ref) {
+      f.ref_norm = e.ref_norm;
+      f.ref_dip = e.ref_dip;
+      f.ref_n = e.ref_n;
+      f.has_ref = true;
+    }
+    if (e.has_clean) {
+      f.clean_norm = e.clean_norm;
+      f.clean_dip = e.clean_dip;
+      f.clean_n = e.clean_n;
+      f.has_clean = true;
     }
   }
 
@@ -486,7 +547,7 @@ class RobustSmoother {
 
   // Step 2: robust over the reversed samples, outputs back in forward order.
   void backward(const Params &p, const sdk::Sample *s, std::size_t n, const att_output &last,
-                std::vector<att_output> &out) const {
+                std::vector<att_output> &out, Robust::State &end) const {
     ::Params bp = pass_params(p);
     ::Params lp = bp;
     lp.mag_delay_offset = p.back_offset;
@@ -554,6 +615,7 @@ class RobustSmoother {
       widen(p, x.valid, dt, absent, back);
       back.update(bp, xs, out[k]);
     }
+    end = back.state;
   }
 
   // Step 4: the fused attitude at t_k + gyro_delay.
@@ -582,6 +644,7 @@ class RobustSmoother {
   sdk::CreateContext ctx_;
   sdk::Init init_{};
   Robust forward_;
+  bool started_ = false;  // an update_batch() call has had samples: the forward pass continues, no restart
 };
 
 }  // namespace

@@ -3,8 +3,8 @@
 // below are measured (plugins/smoother/README.md; with robust's mag_delay_every default 0.02 s, which the
 // smoother's passes inherit); the runs are deterministic, so each value is asserted to 0.01 deg. Issue 13
 // part 7: BROAD's mean total RMSE at most 0.9 x offline VQF's (baselines_dev.json, offlineVQF_9D: 2.645) is
-// reached and asserted, with both groups below offline VQF's; the phones' mean QAD under 3.5 deg is not
-// reached (3.613) and not asserted. Without the shared datasets the program exits 77
+// reached and asserted, with both groups below offline VQF's; the phones' mean QAD under 3.5 deg is reached
+// (3.367) and asserted. Without the shared datasets the program exits 77
 // (CTest: skipped); without the development set its case says so and passes.
 #include <yaml-cpp/yaml.h>
 
@@ -28,7 +28,7 @@ TEST_CASE("robust-smoother on the BROAD trials of mat/ against offline VQF", "[b
   const YAML::Node trials = YAML::LoadFile(dataset_file("broad/mat/trials.json"))["trials"];
   const YAML::Node ref = YAML::LoadFile(dataset_file("broad/baselines_dev.json"))["trials"];
   // Measured: mean 9D total RMSE per group (offline VQF: 3.105 / 2.108 / 2.645).
-  const std::map<std::string, double> expect = {{"undisturbed", 2.272}, {"disturbed", 1.603}, {"all_trials", 1.963}};
+  const std::map<std::string, double> expect = {{"undisturbed", 2.270}, {"disturbed", 1.591}, {"all_trials", 1.957}};
   std::map<std::string, std::pair<double, double>> sum;  // group -> (smoother, offline VQF)
   std::map<std::string, int> count;
   std::ostringstream table;
@@ -77,22 +77,22 @@ TEST_CASE("robust-smoother on the development set, every group of the manifest",
   REQUIRE(s.problems.empty());
   REQUIRE(s.recordings.size() == 84);
   // Measured: mean QAD per group of the manifest (user, device, mag_perturbation, motion).
-  const std::map<std::string, double> expect = {{"all", 3.613},
-                                                {"user=guillaume", 3.348},
-                                                {"user=thibaud", 3.879},
-                                                {"device=iPhone4S", 3.148},
-                                                {"device=iPhone5", 3.816},
-                                                {"device=Nexus5", 3.875},
-                                                {"dist=0", 3.356},
-                                                {"dist=1", 3.956},
-                                                {"motion=ar", 4.969},
-                                                {"motion=backpocket", 3.019},
-                                                {"motion=frontpocket", 3.034},
-                                                {"motion=phoning", 3.196},
-                                                {"motion=runninghand", 4.669},
-                                                {"motion=runningpocket", 4.695},
-                                                {"motion=swinging", 3.807},
-                                                {"motion=texting", 2.584}};
+  const std::map<std::string, double> expect = {{"all", 3.367},
+                                                {"user=guillaume", 3.136},
+                                                {"user=thibaud", 3.599},
+                                                {"device=iPhone4S", 3.023},
+                                                {"device=iPhone5", 3.633},
+                                                {"device=Nexus5", 3.446},
+                                                {"dist=0", 3.218},
+                                                {"dist=1", 3.566},
+                                                {"motion=ar", 4.539},
+                                                {"motion=backpocket", 2.782},
+                                                {"motion=frontpocket", 2.656},
+                                                {"motion=phoning", 3.031},
+                                                {"motion=runninghand", 4.180},
+                                                {"motion=runningpocket", 4.860},
+                                                {"motion=swinging", 3.547},
+                                                {"motion=texting", 2.497}};
   std::map<std::string, std::vector<std::string>> groups;
   {
     std::ifstream in(dev + "/manifest.csv");
@@ -125,5 +125,6 @@ TEST_CASE("robust-smoother on the development set, every group of the manifest",
     REQUIRE(count[gname] > 0);
     CHECK(sum[gname] / count[gname] == Approx(value).margin(0.01));
   }
+  CHECK(sum["all"] / count["all"] < 3.5);  // issue 13 part 7's goal on the phones
   SUCCEED(table.str());
 }

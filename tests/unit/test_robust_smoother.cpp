@@ -92,11 +92,10 @@ double small_angle(const Quat &a, const Quat &b) {
 
 }  // namespace
 
-// With the output of the forward pass alone and no lead, the smoother is robust (gyro_delay 0, and the
-// defaults the smoother's passes have apart from robust's: mag_new_time 0, mag_ref_tau 100 s, mag_norm_tol
-// 10 uT, mag_clip 0.25, acc_noise 2 m/s^2, update_every 0) bitwise: the
-// forward pass is robust's filter class, continued across calls, untouched by the smoother (no held readings
-// in this recording).
+// With the output of the forward pass alone, no lead and no restart, the smoother is robust (gyro_delay 0, and
+// the defaults the smoother's passes have apart from robust's: mag_new_time 0, mag_ref_tau 100 s, mag_norm_tol
+// 10 uT, mag_clip 0.35, acc_noise 2 m/s^2, update_every 0) bitwise: the forward pass is robust's filter class,
+// continued across calls, untouched by the smoother (no held readings in this recording).
 TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
   const auto a = outputs_of("robust",
@@ -104,11 +103,12 @@ TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoo
                              {"mag_new_time", 0.0},
                              {"mag_ref_tau", 100.0},
                              {"mag_norm_tol", 10.0},
-                             {"mag_clip", 0.25},
+                             {"mag_clip", 0.35},
                              {"acc_noise", 2.0},
                              {"update_every", 0.0}},
                             r);
-  const auto b = outputs_of("robust-smoother", {{"gyro_delay", 0.0}, {"smooth_output", 1.0}}, r);
+  const auto b =
+      outputs_of("robust-smoother", {{"gyro_delay", 0.0}, {"smooth_output", 1.0}, {"smooth_restart", 0.0}}, r);
   REQUIRE(a.size() == b.size());
   std::size_t differ = 0;
   for (std::size_t k = 0; k < a.size(); ++k)
@@ -120,14 +120,15 @@ TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoo
 // The smoother of the reversed recording is the reversed smoother: both passes are the same filter, the
 // backward pass of one is the forward pass of the other, and the fusion is symmetric in its two inputs (the
 // mean about the midpoint). Exact up to rounding in the fusion (1e-12 rad), with the latencies zero (no
-// re-timing, no lead), nothing handed from one pass to the other (bias, field references, attitude) and g given (else
-// each pass takes it from its first accelerometer sample, at its own end of the recording).
+// re-timing, no lead), nothing handed from one pass to the other (bias, field references, attitude; no restart
+// of the forward pass from the backward's end) and g given (else each pass takes it from its first
+// accelerometer sample, at its own end of the recording).
 TEST_CASE("robust-smoother is symmetric in time", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
   const Recording b = reversed(r);
   const std::map<std::string, double> p = {
-      {"gyro_delay", 0.0},       {"mag_delay_auto", 0.0},        {"mag_delay", 0.0},  {"smooth_bias_prior", 0.0},
-      {"smooth_ref_prior", 0.0}, {"smooth_attitude_prior", 0.0}, {"gravity", 9.80665}};
+      {"gyro_delay", 0.0},       {"mag_delay_auto", 0.0},        {"mag_delay", 0.0},      {"smooth_bias_prior", 0.0},
+      {"smooth_ref_prior", 0.0}, {"smooth_attitude_prior", 0.0}, {"smooth_restart", 0.0}, {"gravity", 9.80665}};
   for (const double mode : {0.0, 1.0}) {  // 9-axis and 6-axis
     std::map<std::string, double> pm = p;
     pm["mode"] = mode;
@@ -166,6 +167,41 @@ TEST_CASE("robust-smoother is at least as good as robust on synthetic recordings
   }
 }
 
+// smooth_restart: after the backward pass, the forward pass starts again from the backward pass's estimate
+// of the first sample, with the gyro bias it learnt over the whole recording. The first forward pass starts
+// with no bias (initialize()'s: the error is the true bias, |b| = 7.8e-3 rad/s) and learns it over tens of
+// seconds; the restarted one starts within a tenth of it (measured 1.6e-4), and over the first 5 s the
+// smoother is better than without the restart (measured 0.141 -> 0.120 deg; the forward pass alone is not,
+// 0.264 -> 0.270: the recording starts at rest, where TRIAD and the accelerometer give the attitude).
+TEST_CASE("robust-smoother: the forward pass restarts with the backward pass's bias", "[robust][smoother]") {
+  const Recording r = synthesize(moving_spec());
+  const Vec3 b_true(0.004, -0.003, 0.006);
+  const auto bias_error = [&](const att_output &o) {
+    return (Vec3(o.gyro_bias.x, o.gyro_bias.y, o.gyro_bias.z) - b_true).norm();
+  };
+  const std::map<std::string, double> fwd_once = {{"smooth_output", 1.0}, {"smooth_restart", 0.0}};
+  const auto once = outputs_of("robust-smoother", fwd_once, r);
+  const auto again = outputs_of("robust-smoother", {{"smooth_output", 1.0}}, r);
+  REQUIRE(once.size() == again.size());
+  REQUIRE((once[0].valid & ATT_O_GYRO_BIAS));
+  REQUIRE((again[0].valid & ATT_O_GYRO_BIAS));
+  INFO("bias error at the first sample: once " << bias_error(once[0]) << ", restarted " << bias_error(again[0])
+                                               << " rad/s");
+  CHECK(bias_error(once[0]) == Approx(b_true.norm()).epsilon(1e-6));
+  CHECK(bias_error(again[0]) < 0.1 * b_true.norm());
+  const auto first = [&](const std::vector<Quat> &e) {
+    double sum = 0.0;
+    std::size_t m = 0;
+    for (std::size_t k = 0; k < e.size() && r.samples[k].t_ns - r.samples[0].t_ns < 5000000000; ++k, ++m)
+      sum += angle_deg(e[k], r.truth[k]);
+    return sum / static_cast<double>(m);
+  };
+  const double s_once = first(run("robust-smoother", {{"smooth_restart", 0.0}}, r)),
+               s_again = first(run("robust-smoother", {}, r));
+  INFO("first 5 s: smoother " << s_once << " deg without the restart, " << s_again << " with it");
+  CHECK(s_again < s_once);
+}
+
 // A gap in the sensor data held by the input (every sensor repeats its last reading, as the benchmark's
 // `gaps: hold` does; two dev-set recordings have such gaps, README.md): the smoother takes the run of
 // repeated readings as absent, so its outputs are bitwise those of the same recording with the sensors
@@ -197,9 +233,9 @@ TEST_CASE("robust-smoother: a held gap is a gap", "[robust][smoother]") {
   // Scored outside the gap and its next 3 s. Integrating the held rate costs tens of degrees (measured 30),
   // as does the gap without the widened covariance (46: the passes, confident, do not re-converge). With the
   // gap taken out, the cost is set by how fast the heading re-converges after it: at robust's clip (0.7 sigma)
-  // about a degree (1.3, against 0.2 without a gap); at the smoother's (0.25 sigma, chosen on the dev set,
-  // where the gaps are in slow motion) 17 deg: the clipped first update collapses the widened covariance and
-  // the rest of the heading error comes back at a quarter sigma per sample (README.md, what is left).
+  // about a degree (1.2, against 0.2 without a gap), and at the smoother's defaults (clip 0.35 sigma, the
+  // forward pass restarted) 1.3 (17 at the second round's defaults, clip 0.25 and no restart: the clipped first
+  // update collapses the widened covariance and the heading error comes back a fraction of a sigma per sample).
   const auto outside = [&](const std::vector<Quat> &e) {
     double sum = 0.0;
     std::size_t m = 0;
