@@ -4,11 +4,12 @@
 // call; the host hands it the whole recording in one call.
 //
 // One update_batch() call:
-//   0. Held readings out: a sensor whose reading repeats bitwise for longer than smooth_gap was held by the
-//      input across a gap in its data (a real sensor's noise changes its last bits at every sample): the
-//      run is flagged absent after its first sample. While a pass has had no gyro for longer than gyro_hold
-//      (robust then propagates a zero rate), its attitude covariance grows by smooth_gap_noise² dt: the
-//      motion in the gap is unknown, and the field and the accelerometer pull the attitude back after it.
+//   0. Held readings out: a sensor the host flags as held (ATT_S_*_HELD: no new reading since the previous
+//      sample) for longer than smooth_gap was held by the input across a gap in its data: the run is flagged
+//      absent after its first sample (readings that merely repeat, as a noise-free simulation's, are kept).
+//      While a pass has had no gyro for longer than gyro_hold (robust then propagates a zero rate), its
+//      attitude covariance grows by smooth_gap_noise² dt: the motion in the gap is unknown, and the field and
+//      the accelerometer pull the attitude back after it.
 //   1. Forward: robust over the samples, continuing from the previous call's state (update() is a batch of
 //      one), with its output on the gyro's clock (gyro_delay applied at the end, step 4).
 //   2. Backward: a fresh robust over the samples in reverse: time t' = t_first + t_last − t, the gyro negated
@@ -72,7 +73,7 @@ struct SmootherParams : ::Params {
   bool ref_prior;       // ... with the forward's learnt field references
   bool attitude_prior;  // ... at the forward's last attitude and covariance
   Restart restart;      // the forward pass run again from the backward pass's estimate of the first sample
-  double gap;           // s: a reading repeated bitwise for longer than this is a held one (sensor absent)
+  double gap;           // s: a sensor flagged held (ATT_S_*_HELD) for longer than this is absent
   double gap_noise;     // rad/√s: attitude random walk while the gyro is absent
   double mask_norm;     // uT: the field is masked where its norm is farther from the recording's median; 0 = off
   double mask_dip;      // rad: ... or its dip (in the smoothed attitude); 0 = off
@@ -211,8 +212,8 @@ class RobustSmoother {
         "sample: bias = its attitude and gyro bias with the bias's covariance; covariance = also its attitude "
         "covariance; all = also its field references; off = the forward pass once, from initialize()'s"));
     v.push_back(sdk::real<Params>(106, "smooth_gap", &Params::gap, 0.1, 0.0, 10.0, "s",
-                                  "a sensor whose reading repeats bitwise for longer than this was held by the "
-                                  "input across a gap: after its first sample the run is taken as absent; 0 = off"));
+                                  "a sensor the host flags as held (ATT_S_*_HELD) for longer than this was held "
+                                  "across a gap: after its first sample the run is taken as absent; 0 = off"));
     v.push_back(sdk::real<Params>(107, "smooth_gap_noise", &Params::gap_noise, 2.0, 0.0, 100.0, "rad/sqrt(s)",
                                   "attitude-error random walk added to each pass while the gyro is absent for "
                                   "longer than gyro_hold (the motion in a gap is unknown)"));
@@ -479,29 +480,28 @@ class RobustSmoother {
     return m;
   }
 
-  // The samples with the held readings taken out (step 0): a sensor whose reading is bitwise the same for
-  // longer than `gap` was held by the input across a gap in that sensor's data (a real sensor's noise
-  // changes its last bits at every sample); after the run's first sample its valid bit is cleared.
+  // The samples with the held readings taken out (step 0): a sensor the host flags as held (ATT_S_*_HELD,
+  // the same reading as at the previous sample) for longer than `gap` was held by the input across a gap in
+  // that sensor's data; after the run's first sample its valid bit is cleared.
   static const sdk::Sample *without_held(const Params &p, const sdk::Sample *s, std::size_t n,
                                          std::vector<att_sample> &raw, std::vector<sdk::Sample> &kept) {
     if (!(p.gap > 0.0) || n == 0) return s;
     copied(s, n, raw, kept);
-    const auto same = [](const att_vec3 &a, const att_vec3 &b) { return a.x == b.x && a.y == b.y && a.z == b.z; };
-    const auto clear_runs = [&](uint32_t bit, att_vec3 att_sample::*field) {
+    const auto clear_runs = [&](uint32_t bit, uint32_t held_bit) {
       std::size_t a = 0;
       while (a < n) {
         std::size_t e = a + 1;
         if (raw[a].valid & bit)
-          while (e < n && (raw[e].valid & bit) && same(raw[e].*field, raw[a].*field)) ++e;
+          while (e < n && (raw[e].valid & bit) && (raw[e].valid & held_bit)) ++e;
         const double len = static_cast<double>(raw[e - 1].t_ns - raw[a].t_ns) * 1e-9;
         if (len > p.gap)
           for (std::size_t k = a + 1; k < e; ++k) raw[k].valid &= ~bit;
         a = e;
       }
     };
-    clear_runs(ATT_S_GYRO, &att_sample::gyro);
-    clear_runs(ATT_S_ACCEL, &att_sample::accel);
-    clear_runs(ATT_S_MAG, &att_sample::mag);
+    clear_runs(ATT_S_GYRO, ATT_S_GYRO_HELD);
+    clear_runs(ATT_S_ACCEL, ATT_S_ACCEL_HELD);
+    clear_runs(ATT_S_MAG, ATT_S_MAG_HELD);
     return kept.data();
   }
 

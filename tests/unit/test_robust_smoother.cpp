@@ -202,10 +202,11 @@ TEST_CASE("robust-smoother: the forward pass restarts with the backward pass's b
   CHECK(s_again < s_once);
 }
 
-// A gap in the sensor data held by the input (every sensor repeats its last reading, as the benchmark's
-// `gaps: hold` does; two dev-set recordings have such gaps, README.md): the smoother takes the run of
-// repeated readings as absent, so its outputs are bitwise those of the same recording with the sensors
-// flagged absent in the gap; integrating the held rate instead (smooth_gap 0) turns the attitude by the
+// A gap in the sensor data held by the input (every sensor repeats its last reading, flagged ATT_S_*_HELD,
+// as the benchmark's `gaps: hold` does; two dev-set recordings have such gaps, README.md): the smoother takes
+// the run of held readings as absent, so its outputs are bitwise those of the same recording with the sensors
+// flagged absent in the gap; the same repeated readings without the held flags are measurements (bitwise the
+// outputs of smooth_gap 0); integrating the held rate instead (smooth_gap 0) turns the attitude by the
 // rate change across the gap, which the widened covariance lets both passes correct after it.
 TEST_CASE("robust-smoother: a held gap is a gap", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
@@ -223,13 +224,20 @@ TEST_CASE("robust-smoother: a held gap is a gap", "[robust][smoother]") {
     absent.samples[k].mag = held.samples[k].mag;
     absent.samples[k].valid &= ~uint32_t(ATT_S_GYRO | ATT_S_ACCEL | ATT_S_MAG);
   }
-  const auto a = outputs_of("robust-smoother", {}, held), b = outputs_of("robust-smoother", {}, absent);
-  REQUIRE(a.size() == b.size());
-  std::size_t differ = 0;
-  for (std::size_t k = 0; k < a.size(); ++k)
-    differ +=
-        std::memcmp(&a[k].q, &b[k].q, sizeof a[k].q) != 0 || std::memcmp(a[k].cov, b[k].cov, sizeof a[k].cov) != 0;
-  CHECK(differ == 0);
+  const Recording unflagged = held;
+  for (std::size_t k = k0 + 1; k <= k1; ++k)
+    held.samples[k].valid |= ATT_S_GYRO_HELD | ATT_S_ACCEL_HELD | ATT_S_MAG_HELD;
+  const auto count_differ = [](const std::vector<att_output> &a, const std::vector<att_output> &b) {
+    REQUIRE(a.size() == b.size());
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      differ +=
+          std::memcmp(&a[k].q, &b[k].q, sizeof a[k].q) != 0 || std::memcmp(a[k].cov, b[k].cov, sizeof a[k].cov) != 0;
+    return differ;
+  };
+  CHECK(count_differ(outputs_of("robust-smoother", {}, held), outputs_of("robust-smoother", {}, absent)) == 0);
+  CHECK(count_differ(outputs_of("robust-smoother", {}, unflagged),
+                     outputs_of("robust-smoother", {{"smooth_gap", 0.0}}, unflagged)) == 0);
   // Scored outside the gap and its next 3 s. Integrating the held rate costs tens of degrees (measured 30),
   // as does the gap without the widened covariance (46: the passes, confident, do not re-converge). With the
   // gap taken out, the cost is set by how fast the heading re-converges after it: at robust's clip (0.7 sigma)
