@@ -369,12 +369,14 @@ class Robust {
     robust_latency::Estimator lat;                     // magnetometer latency estimator
     robust_held::Track held_gyro, held_acc, held_mag;  // how long each sensor has been held (held_after)
     // Samples folded into the next measurement update (update_every): time since the last one; accelerometer
-    // samples in a_lp; gyro readings at rest (their sum); magnetometer samples (their count and duration).
+    // samples in a_lp; gyro readings at rest (their sum); magnetometer samples (their count and duration) and
+    // the time since the last heading update (its own clock: a slower magnetometer's samples may all fall
+    // between the accelerometer's update times).
     double since_update;
     double acc_n;
     V3 rest_sum;
     double rest_n;
-    double mag_n, mag_dt;
+    double mag_n, mag_dt, mag_since;
     bool has_attitude, has_gravity, has_a_lp, has_ref, disturbed;
   } state{};
 
@@ -480,7 +482,7 @@ class Robust {
       state.mag_n += 1.0;
       state.mag_dt += dt;
     }
-    if (mag_new && due) {
+    if (mag_new && mag_due(p, dt)) {
       const double n = state.mag_n, mdt = state.mag_dt;
       state.mag_n = 0.0;
       state.mag_dt = 0.0;
@@ -533,6 +535,7 @@ class Robust {
     state.rest_n = 0.0;
     state.mag_n = 0.0;
     state.mag_dt = 0.0;
+    state.mag_since = 0.0;
     start_from(p, r, gyro_ok, acc_ok, mag_ok);
   }
 
@@ -625,13 +628,20 @@ class Robust {
     if (state.has_a_lp) state.a_lp = pm::rotate(c.dq, state.a_lp);
   }
 
-  // True when the measurement updates run at this sample: every sample with update_every 0, else once at
-  // least update_every seconds (to the nearest sample) have passed since the last time they ran.
+  // True when the tilt and zero-rate updates run at this sample: every sample with update_every 0, else once
+  // at least update_every seconds (to the nearest sample) have passed since they last ran (the samples folded
+  // in are kept until then). The heading update's clock runs at every sample too and is asked at the
+  // magnetometer's samples (mag_due): a slower magnetometer's samples need not meet the other updates' times.
   bool measurement_due(const Params &p, double dt) {
     if (!(p.update_every > 0.0)) return true;
     state.since_update += dt;
-    if (state.since_update + 0.5 * dt < p.update_every) return false;
-    state.since_update = 0.0;
+    state.mag_since += dt;
+    return due_after(p, dt, state.since_update);
+  }
+  bool mag_due(const Params &p, double dt) { return !(p.update_every > 0.0) || due_after(p, dt, state.mag_since); }
+  static bool due_after(const Params &p, double dt, double &since) {
+    if (since + 0.5 * dt < p.update_every) return false;
+    since = 0.0;
     return true;
   }
 

@@ -170,3 +170,33 @@ TEST_CASE("robust: a folded, clipped heading update corrects at the per-sample r
     CHECK(std::fabs(ea - eb) < 0.05 * (30.0 - ea));
   }
 }
+
+// A magnetometer slower than the gyro (every 4th sample at 100 Hz, at each of the four phases) with updates
+// every 0.02 s (every 2nd sample): the field is used at its own samples whatever their phase against the
+// accelerometer's updates, and a 30 deg heading error is corrected as with the updates at every sample (to
+// 10% of the correction made at 4 s).
+TEST_CASE("robust: a slower magnetometer is used at any phase of the updates", "[robust][filter][update_every]") {
+  SyntheticSpec spec;
+  spec.q0 = from_euler_zyx(0.4, 0.05, -0.1);
+  spec.duration_s = 6;
+  spec.gyro_noise = 0.002;
+  spec.accel_noise = 0.03;
+  spec.mag_noise = 0.3;
+  const Recording full = synthesize(spec);
+  const att_init_info init = init_with_attitude(axis_angle(30, Vec3::UnitZ()) * full.truth[0]);
+  for (std::size_t phase = 0; phase < 4; ++phase) {
+    Recording r = full;
+    for (std::size_t k = 0; k < r.samples.size(); ++k)
+      if (k % 4 != phase) r.samples[k].valid &= ~static_cast<uint32_t>(ATT_S_MAG);
+    const auto a = outputs_of({{"update_every", 0.0}}, r, &init);
+    const auto b = outputs_of({{"update_every", 0.02}}, r, &init);
+    const std::size_t k = 400;
+    const auto heading = [&](const std::vector<att_output> &o) {
+      return broad_error(Quat(o[k].q.w, o[k].q.x, o[k].q.y, o[k].q.z), r.truth[k]).heading * kDeg;
+    };
+    const double ea = heading(a), eb = heading(b);
+    INFO("phase " << phase << ": heading error at 4 s, every sample " << ea << " deg, updates every 0.02 s " << eb);
+    CHECK(ea < 20.0);
+    CHECK(std::fabs(ea - eb) < 0.1 * (30.0 - ea));
+  }
+}
