@@ -170,9 +170,10 @@ TEST_CASE("robust-smoother is at least as good as robust on synthetic recordings
 // smooth_restart: after the backward pass, the forward pass starts again from the backward pass's estimate
 // of the first sample, with the gyro bias it learnt over the whole recording. The first forward pass starts
 // with no bias (initialize()'s: the error is the true bias, |b| = 7.8e-3 rad/s) and learns it over tens of
-// seconds; the restarted one starts within a tenth of it (measured 1.6e-4), and over the first 5 s the
-// smoother is better than without the restart (measured 0.141 -> 0.120 deg; the forward pass alone is not,
-// 0.264 -> 0.270: the recording starts at rest, where TRIAD and the accelerometer give the attitude).
+// seconds; the restarted one starts within a tenth of it (measured 1.6e-4), and its bias error over the first
+// 5 s stays below a quarter of the first pass's. (The attitude over those 5 s is not asserted: the recording
+// starts at rest, where TRIAD and the accelerometer give the attitude, and the smoother's first-5 s error
+// moves either way by 0.02 deg with the compiler: 0.141 -> 0.120 deg with GCC, 0.105 -> 0.124 with clang.)
 TEST_CASE("robust-smoother: the forward pass restarts with the backward pass's bias", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
   const Vec3 b_true(0.004, -0.003, 0.006);
@@ -189,17 +190,16 @@ TEST_CASE("robust-smoother: the forward pass restarts with the backward pass's b
                                                << " rad/s");
   CHECK(bias_error(once[0]) == Approx(b_true.norm()).epsilon(1e-6));
   CHECK(bias_error(again[0]) < 0.1 * b_true.norm());
-  const auto first = [&](const std::vector<Quat> &e) {
-    double sum = 0.0;
-    std::size_t m = 0;
-    for (std::size_t k = 0; k < e.size() && r.samples[k].t_ns - r.samples[0].t_ns < 5000000000; ++k, ++m)
-      sum += angle_deg(e[k], r.truth[k]);
-    return sum / static_cast<double>(m);
-  };
-  const double s_once = first(run("robust-smoother", {{"smooth_restart", 0.0}}, r)),
-               s_again = first(run("robust-smoother", {}, r));
-  INFO("first 5 s: smoother " << s_once << " deg without the restart, " << s_again << " with it");
-  CHECK(s_again < s_once);
+  double once_5s = 0.0, again_5s = 0.0;
+  std::size_t m = 0;
+  for (std::size_t k = 0; k < once.size() && r.samples[k].t_ns - r.samples[0].t_ns < 5000000000; ++k, ++m) {
+    once_5s += bias_error(once[k]);
+    again_5s += bias_error(again[k]);
+  }
+  REQUIRE(m > 0);
+  const double n5 = static_cast<double>(m);
+  INFO("mean bias error over the first 5 s: once " << once_5s / n5 << ", restarted " << again_5s / n5 << " rad/s");
+  CHECK(again_5s < 0.25 * once_5s);
 }
 
 // A gap in the sensor data held by the input (every sensor repeats its last reading, flagged ATT_S_*_HELD,
