@@ -329,18 +329,22 @@ class RobustSmoother {
     auto &f = forward_.state;
     Eigen::Map<Eigen::Matrix<double, 6, 6>> P(f.P.data());
     P.bottomRightCorner<3, 3>() = Eigen::Map<const Eigen::Matrix<double, 6, 6>>(e.P.data()).bottomRightCorner<3, 3>();
-    if (p.restart != Restart::kAll) return;
-    if (e.has_ref) {
-      f.ref_norm = e.ref_norm;
-      f.ref_dip = e.ref_dip;
-      f.ref_n = e.ref_n;
-      f.has_ref = true;
+    if (p.restart == Restart::kAll) take_references(e, f);
+  }
+
+  // The field references (norm, dip, and the clean field's) one pass learnt, as the start of another's.
+  static void take_references(const Robust::State &from, Robust::State &to) {
+    if (from.has_ref) {
+      to.ref_norm = from.ref_norm;
+      to.ref_dip = from.ref_dip;
+      to.ref_n = from.ref_n;
+      to.has_ref = true;
     }
-    if (e.has_clean) {
-      f.clean_norm = e.clean_norm;
-      f.clean_dip = e.clean_dip;
-      f.clean_n = e.clean_n;
-      f.has_clean = true;
+    if (from.has_clean) {
+      to.clean_norm = from.clean_norm;
+      to.clean_dip = from.clean_dip;
+      to.clean_n = from.clean_n;
+      to.has_clean = true;
     }
   }
 
@@ -577,22 +581,8 @@ class RobustSmoother {
     }
     Robust back(ctx_);
     back.initialize(bp, bi);
-    if (p.ref_prior) {  // the field references the forward pass learnt, from its end of the recording
-      const auto &f = forward_.state;
-      auto &b = back.state;
-      if (f.has_ref) {
-        b.ref_norm = f.ref_norm;
-        b.ref_dip = f.ref_dip;
-        b.ref_n = f.ref_n;
-        b.has_ref = true;
-      }
-      if (f.has_clean) {
-        b.clean_norm = f.clean_norm;
-        b.clean_dip = f.clean_dip;
-        b.clean_n = f.clean_n;
-        b.has_clean = true;
-      }
-    }
+    // The field references the forward pass learnt, from its end of the recording.
+    if (p.ref_prior) take_references(forward_.state, back.state);
     const int64_t t_sum = s[0].raw->t_ns + s[n - 1].raw->t_ns;
     std::vector<double> t(n);
     for (std::size_t k = 0; k < n; ++k) t[k] = static_cast<double>(s[k].raw->t_ns - s[0].raw->t_ns) * 1e-9;

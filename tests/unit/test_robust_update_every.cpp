@@ -102,7 +102,6 @@ TEST_CASE("robust: a folded tilt update carries the information of its samples",
                                             {"acc_noise", sa},
                                             {"init_attitude_sigma", s0},
                                             {"lost_sigma", 0.0},
-                                            {"held_after", 0.0},
                                             {"update_every", 0.05}});
   const auto est = run_filter(f, r, &init);
   const double rr = (sa / kG) * (sa / kG), p0 = s0 * s0;
@@ -118,7 +117,7 @@ TEST_CASE("robust: a folded tilt update carries the information of its samples",
 
 // At rest the gyro reads its bias: the zero-rate updates every 0.05 s on the mean of the readings folded in
 // learn it as the per-sample updates do (the same information: the mean of n readings with variance σ²/n).
-// A 0.01 rad/s bias (below rest_rate, so the rest is detected), noise-free readings (held_after 0): the two
+// A 0.01 rad/s bias (below rest_rate, so the rest is detected), noise-free readings: the two
 // estimates agree to 3% of the bias once the rest has been detected (1 s) and the bias is being learnt.
 TEST_CASE("robust: folded zero-rate updates learn the bias at rest as the per-sample ones",
           "[robust][filter][update_every]") {
@@ -127,8 +126,8 @@ TEST_CASE("robust: folded zero-rate updates learn the bias at rest as the per-sa
   spec.duration_s = 12;
   spec.gyro_bias = {0.01, -0.006, 0.008};
   const Recording r = synthesize(spec);
-  const auto a = outputs_of({{"held_after", 0.0}, {"update_every", 0.0}}, r);
-  const auto b = outputs_of({{"held_after", 0.0}, {"update_every", 0.05}}, r);
+  const auto a = outputs_of({{"update_every", 0.0}}, r);
+  const auto b = outputs_of({{"update_every", 0.05}}, r);
   const Vec3 truth = spec.gyro_bias;
   for (double t : {2.0, 4.0, 8.0, 11.9}) {
     const auto k = static_cast<std::size_t>(t * 100);
