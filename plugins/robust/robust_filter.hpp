@@ -37,7 +37,9 @@
 //      mag_new_time becomes the reference (a new homogeneous field, [LS23]).
 //   4. A phone-sized effective accelerometer noise (acc_noise) inflated with | |a_lp| − g |, on the specific
 //      force low-passed in the world frame (acc_lowpass, [LS23]).
-//   5. Zero-rate updates at rest, no bias learning above bias_max_rate (as mekf).
+//   5. Zero-rate updates at rest (as mekf); the bias learnt in motion, by every update up to bias_max_rate and
+//      by the tilt update up to tilt_bias_max_rate (its dynamic error grows with the rate; the phones' bias in
+//      a recording is not the calibration's), a consider state above.
 //   6. The output extrapolated by the gyro's latency: q_out = q ⊗ exp(ω gyro_delay) with the last
 //      bias-corrected rate (the state, and what the measurements are compared with, stay on the gyro's clock).
 //   7. The magnetometer's latency relative to the gyro estimated online from the kinematics of a constant
@@ -137,6 +139,7 @@ struct Params {
   bool mag_ref_from_init;      // start the reference (norm, dip) from init.mag_ref rather than the data
   double mag_clip;             // std devs: heading innovation clipped to ± this × √S; 0 = off
   double bias_max_rate;        // rad/s: no bias update above this rate; 0 = off
+  double tilt_bias_max_rate;   // rad/s: ... and none from the tilt update above this one; 0 = off
   double zaru_noise;           // rad/s: zero-rate update noise at rest; 0 = off
   double rest_rate;            // rad/s
   double rest_acc;             // m/s²
@@ -197,8 +200,9 @@ class Robust {
                      "gyro white-noise density (angle random walk)", rt),
         sdk::real<P>(3, "gyro_bias_rw", &P::gyro_bias_rw, 2e-6, 0.0, 1.0, "rad/s^2/sqrt(Hz)", "gyro bias random walk",
                      rt),
-        sdk::real<P>(4, "init_attitude_sigma", &P::init_attitude_sigma, 0.1, 1e-6, 3.2, "rad",
-                     "initial attitude-error standard deviation per axis (when initialize() gives none)"),
+        sdk::real<P>(4, "init_attitude_sigma", &P::init_attitude_sigma, 0.3, 1e-6, 3.2, "rad",
+                     "initial attitude-error standard deviation per axis (when initialize() gives none): the "
+                     "first sample's TRIAD in hand motion is off by tenths of a radian"),
         sdk::real<P>(5, "init_bias_sigma", &P::init_bias_sigma, 0.005, 1e-9, 10.0, "rad/s",
                      "initial gyro-bias standard deviation per axis"),
         sdk::real<P>(6, "acc_noise", &P::acc_noise, 3.0, 1e-6, 100.0, "m/s^2",
@@ -249,7 +253,7 @@ class Robust {
                      "magnetometer latency: the field is seen in the attitude of this long ago (with "
                      "mag_delay_auto: the prior, used until the online estimate is known)",
                      rt),
-        sdk::real<P>(34, "mag_clip", &P::mag_clip, 0.7, 0.0, 100.0, "",
+        sdk::real<P>(34, "mag_clip", &P::mag_clip, 0.4, 0.0, 100.0, "",
                      "the heading innovation is clipped to this many of its standard deviations (bounded "
                      "influence of one measurement); 0 = off",
                      rt),
@@ -257,8 +261,16 @@ class Robust {
                         "the reference field's norm and dip start from init.mag_ref (the model field); off = "
                         "learnt from the data (their running mean, then mag_ref_tau); its declination is "
                         "always init.mag_ref's"),
-        sdk::real<P>(26, "bias_max_rate", &P::bias_max_rate, 0.2, 0.0, 100.0, "rad/s",
-                     "above this angular rate the bias is not updated; 0 = always", rt),
+        sdk::real<P>(26, "bias_max_rate", &P::bias_max_rate, 3.0, 0.0, 100.0, "rad/s",
+                     "above this angular rate no update corrects the bias (faster motion's innovations carry more "
+                     "latency error than bias); below it the bias is learnt in motion too, where the phones' bias "
+                     "differs from the calibration's by up to 18 mrad/s; 0 = always",
+                     rt),
+        sdk::real<P>(53, "tilt_bias_max_rate", &P::tilt_bias_max_rate, 1.0, 0.0, 100.0, "rad/s",
+                     "above this angular rate the tilt update does not correct the bias either: the "
+                     "accelerometer's dynamic error (centripetal and tangential acceleration, timing) grows with "
+                     "the rate, the field's does not; 0 = off",
+                     rt),
         sdk::real<P>(27, "zaru_noise", &P::zaru_noise, 0.005, 0.0, 10.0, "rad/s",
                      "zero-angular-rate update at rest: noise of one gyro sample; 0 = off", rt),
         sdk::real<P>(28, "rest_rate", &P::rest_rate, 0.03, 0.0, 10.0, "rad/s", "rest: raw |w| below this ...", rt),
@@ -702,7 +714,8 @@ class Robust {
     if (!std::isfinite(sigma) || !(sigma > 0.0)) return Outcome::kRejected;
     const double v = sigma * sigma;
     esk::Correction c;
-    const Outcome o = esk::tilt_update(state, (1.0 / nl) * state.a_lp, v / n, v, p.lost_sigma, freeze_bias_, c);
+    const bool freeze = freeze_bias_ || (p.tilt_bias_max_rate > 0.0 && state.rate > p.tilt_bias_max_rate);
+    const Outcome o = esk::tilt_update(state, (1.0 / nl) * state.a_lp, v / n, v, p.lost_sigma, freeze, c);
     if (o == Outcome::kDone) carry(c);
     return o;
   }

@@ -147,7 +147,7 @@ constexpr PassDefault kPassDefaults[] = {
     // The field's reference (norm, dip) learnt over 100 s (robust: 20 s): a disturbed stretch accepted within
     // the tolerance drags it less.
     {"mag_ref_tau", 100.0},
-    // A tighter norm gate (robust: 15 uT) and heading innovations clipped at 0.35 sigma (robust: 0.7): each
+    // A tighter norm gate (robust: 15 uT) and heading innovations clipped at 0.35 sigma (robust: 0.4): each
     // pass trusts a doubtful field less, the other pass covers the stretches it leaves to the gyro.
     {"mag_norm_tol", 10.0},
     {"mag_clip", 0.35},
@@ -162,6 +162,12 @@ constexpr PassDefault kPassDefaults[] = {
     // the other pass there, and widening each pass's heading made the fused attitude worse (phones 3.613 ->
     // 3.648, BROAD 13 trials 1.963 -> 2.030 at robust's 0.03 rad/sqrt(s)).
     {"mag_reject_noise", 0.0},
+    // robust's bias learning up to 2 rad/s and its wider start (0.3 rad) and heading clip (0.4) are for a
+    // filter that has only the past: its bias at the start is the calibration's, wrong by up to 18 mrad/s in
+    // motion. The restarted forward pass starts from the backward pass's bias, learnt over the whole recording;
+    // learning it again in fast motion made the fused attitude worse (phones 3.367 -> 3.667 at 2 rad/s).
+    {"bias_max_rate", 0.2},
+    {"init_attitude_sigma", 0.1},
 };
 
 class RobustSmoother {

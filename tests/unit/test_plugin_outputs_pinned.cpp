@@ -154,14 +154,22 @@ const std::map<std::string, uint64_t> &pinned() {
       {"renaudin ned data nomag", 0x8cbad10106b5466cull},
       {"renaudin ned given mag", 0x8eef6df5bf232bceull},
       {"renaudin ned given nomag", 0x8b2272edc64bde9cull},
-      {"robust enu data mag", 0xc28cdfe49d5a30b6ull},
-      {"robust enu data nomag", 0xf3bbe6c4dec71dcbull},
-      {"robust enu given mag", 0xdb23b133180babd1ull},
-      {"robust enu given nomag", 0xfad27a91db153cbbull},
-      {"robust ned data mag", 0x6cb603a7cfdaa72full},
-      {"robust ned data nomag", 0x2e0de27008e032eaull},
-      {"robust ned given mag", 0xeec03c0f5f42e7f6ull},
-      {"robust ned given nomag", 0x03b73064a476dd02ull},
+      {"robust enu data mag", 0xc9f4169c2174ff8cull},
+      {"robust enu data nomag", 0xac1cfbf1674c61e9ull},
+      {"robust enu given mag", 0xfe493bf25a0940f7ull},
+      {"robust enu given nomag", 0x402a6a78578782d1ull},
+      {"robust ned data mag", 0xe8b9e7f24b56bfedull},
+      {"robust ned data nomag", 0x5813e34814477ee7ull},
+      {"robust ned given mag", 0x6c6d305dfe23a292ull},
+      {"robust ned given nomag", 0x3b978793cccf89dbull},
+      {"robust enu data mag bias_max_rate=0.2", 0xc28cdfe49d5a30b6ull},
+      {"robust enu data nomag bias_max_rate=0.2", 0xf3bbe6c4dec71dcbull},
+      {"robust enu given mag bias_max_rate=0.2", 0xdb23b133180babd1ull},
+      {"robust enu given nomag bias_max_rate=0.2", 0xfad27a91db153cbbull},
+      {"robust ned data mag bias_max_rate=0.2", 0x6cb603a7cfdaa72full},
+      {"robust ned data nomag bias_max_rate=0.2", 0x2e0de27008e032eaull},
+      {"robust ned given mag bias_max_rate=0.2", 0xeec03c0f5f42e7f6ull},
+      {"robust ned given nomag bias_max_rate=0.2", 0x03b73064a476dd02ull},
       {"robust enu data mag mag_reject_noise=0", 0x47f618136a971ae6ull},
       {"robust enu data nomag mag_reject_noise=0", 0xf3bbe6c4dec71dcbull},
       {"robust enu given mag mag_reject_noise=0", 0xc08d97c886e85faaull},
@@ -287,9 +295,18 @@ TEST_CASE("every project filter's outputs are pinned bit for bit on synthetic in
   variants.push_back({"choukroun", {{"pseudo_measurement", 1}}, "pseudo_measurement=projected"});
   // robust with its measurement updates at every sample (its default before update_every 0.02 s) and no heading
   // random walk while the field is rejected (its default before mag_reject_noise 0.03): the hashes of that
-  // code, unchanged; and with update_every 0.02 s alone (the defaults before mag_reject_noise).
-  variants.push_back({"robust", {{"update_every", 0}, {"mag_reject_noise", 0}}, "update_every=0"});
-  variants.push_back({"robust", {{"mag_reject_noise", 0}}, "mag_reject_noise=0"});
+  // code, unchanged; with update_every 0.02 s alone (the defaults before mag_reject_noise); and with the
+  // defaults before the bias was learnt in motion (bias_max_rate 0.2, init_attitude_sigma 0.1, mag_clip 0.7).
+  // Each carries those three earlier values too, so that its hashes stay the ones recorded then.
+  const std::map<std::string, double> before_bias = {
+      {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}};
+  auto with_before_bias = [&](std::map<std::string, double> p) {
+    p.insert(before_bias.begin(), before_bias.end());
+    return p;
+  };
+  variants.push_back({"robust", with_before_bias({{"update_every", 0}, {"mag_reject_noise", 0}}), "update_every=0"});
+  variants.push_back({"robust", with_before_bias({{"mag_reject_noise", 0}}), "mag_reject_noise=0"});
+  variants.push_back({"robust", before_bias, "bias_max_rate=0.2"});
 
   int checked = 0, missing = 0, skipped = 0;
   for (const Variant &v : variants) {

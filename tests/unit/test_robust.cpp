@@ -105,6 +105,43 @@ TEST_CASE("robust recovers a constant gyro bias", "[robust][filter][bias]") {
   CHECK(angle_deg(est.back(), r.truth.back()) < 1.0);
 }
 
+// Bias learnt in motion, and not from the tilt update above tilt_bias_max_rate: a 6-axis device (no heading
+// update) turning at 1.5 rad/s about its x axis for 80 s with a 0.02 rad/s bias on y, which the tilt error
+// reveals as the turn carries it round (acc_noise 0.5 m/s², no low-pass: a clean tilt measurement). Above
+// tilt_bias_max_rate (1 rad/s, the default) no update may touch the bias: its output stays exactly the initial
+// zero. With the limit off the tilt update learns it (to 20 %; measured 9 %); with the limit at 2 rad/s, above
+// the rate, the outputs are bitwise those of the limit off.
+TEST_CASE("robust: the tilt update learns the bias in motion only below tilt_bias_max_rate", "[robust][filter][bias]") {
+  SyntheticSpec spec;
+  spec.q0 = from_euler_zyx(0.2, 0.1, 0.3);
+  spec.segments = {{80.0, Vec3(1.5, 0.0, 0.0)}};
+  spec.gyro_bias = Vec3(0.0, 0.02, 0.0);
+  spec.gyro_noise = 0.002;
+  spec.accel_noise = 0.05;
+  const Recording r = synthesize(spec);
+  auto run_with = [&](double limit) {
+    FilterInstance f =
+        make_filter("robust", {{"mode", 1.0}, {"acc_noise", 0.5}, {"acc_lowpass", 0.0}, {"tilt_bias_max_rate", limit}});
+    std::vector<att_output> outs;
+    run_filter(f, r, nullptr, &outs);
+    return outs;
+  };
+  const auto frozen = run_with(1.0), off = run_with(0.0), above = run_with(2.0);
+  REQUIRE(frozen.size() == r.size());
+  std::size_t moved = 0;
+  for (const att_output &o : frozen) moved += o.gyro_bias.x != 0.0 || o.gyro_bias.y != 0.0 || o.gyro_bias.z != 0.0;
+  CHECK(moved == 0);
+  const Vec3 b = to_vec(off.back().gyro_bias);
+  INFO("bias learnt with the limit off " << b.transpose() << ", true " << spec.gyro_bias.transpose());
+  CHECK((b - spec.gyro_bias).norm() < 0.2 * spec.gyro_bias.norm());
+  REQUIRE(above.size() == off.size());
+  std::size_t differ = 0;
+  for (std::size_t k = 0; k < off.size(); ++k)
+    differ += off[k].q.w != above[k].q.w || off[k].q.x != above[k].q.x || off[k].q.y != above[k].q.y ||
+              off[k].q.z != above[k].q.z || off[k].gyro_bias.y != above[k].gyro_bias.y;
+  CHECK(differ == 0);
+}
+
 // Readings held across a gap (held_after): a noisy device at rest turns 90° about the vertical (1.5708 rad/s
 // for 1 s, from 5 to 6 s) while the input holds every sensor's reading of 4.5 s until 6.5 s and flags them
 // held (ATT_S_*_HELD), as the host's resampler does across a recording gap. (1) Exactly the samples held for
@@ -387,8 +424,9 @@ TEST_CASE("robust: gyro_delay extrapolates the output by the gyro latency", "[ro
   for (std::size_t k = r.size() - 1; k >= lag; --k) r.samples[k].gyro = r.samples[k - lag].gyro;
   const att_init_info init = init_with_attitude(r.truth[0]);
   const double d = 0.02;
+  // The bias frozen in the turns (above bias_max_rate 0.2 rad/s): the rate extrapolated is then the true one.
   const std::map<std::string, double> gyro_only = {
-      {"mode", 1.0}, {"acc_noise", 100.0}, {"zaru_noise", 0.0}};
+      {"mode", 1.0}, {"acc_noise", 100.0}, {"zaru_noise", 0.0}, {"bias_max_rate", 0.2}};
   auto with_delay = [&](double v) {
     auto p = gyro_only;
     p["gyro_delay"] = v;

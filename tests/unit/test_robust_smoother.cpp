@@ -105,7 +105,9 @@ TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoo
                              {"mag_norm_tol", 10.0},
                              {"mag_clip", 0.35},
                              {"acc_noise", 2.0},
-                             {"update_every", 0.0}},
+                             {"update_every", 0.0},
+                             {"bias_max_rate", 0.2},
+                             {"init_attitude_sigma", 0.1}},
                             r);
   const auto b =
       outputs_of("robust-smoother", {{"gyro_delay", 0.0}, {"smooth_output", 1.0}, {"smooth_restart", 0.0}}, r);
@@ -240,7 +242,7 @@ TEST_CASE("robust-smoother: a held gap is a gap", "[robust][smoother]") {
                      outputs_of("robust-smoother", {{"smooth_gap", 0.0}}, unflagged)) == 0);
   // Scored outside the gap and its next 3 s. Integrating the held rate costs tens of degrees (measured 30),
   // as does the gap without the widened covariance (46: the passes, confident, do not re-converge). With the
-  // gap taken out, the cost is set by how fast the heading re-converges after it: at robust's clip (0.7 sigma)
+  // gap taken out, the cost is set by how fast the heading re-converges after it: at a clip of 0.7 sigma
   // about a degree (1.2, against 0.2 without a gap), and at the smoother's defaults (clip 0.35 sigma, the
   // forward pass restarted) 1.3 (17 at the second round's defaults, clip 0.25 and no restart: the clipped first
   // update collapses the widened covariance and the heading error comes back a fraction of a sigma per sample).

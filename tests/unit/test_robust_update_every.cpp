@@ -140,7 +140,7 @@ TEST_CASE("robust: folded zero-rate updates learn the bias at rest as the per-sa
   CHECK((Vec3(b.back().gyro_bias.x, b.back().gyro_bias.y, b.back().gyro_bias.z) - truth).norm() < 0.1 * truth.norm());
 }
 
-// A 30 deg heading error on a static device: the innovation is clipped (mag_clip 0.7 sigma of one sample's
+// A 30 deg heading error on a static device: the innovation is clipped (mag_clip, 0.4 sigma of one sample's
 // measurement), so each sample corrects a bounded amount. A folded update clips at one sample's standard
 // deviation and weighs n samples: it corrects as much per second as its n samples would have (clipped at the
 // folded variance it would correct sqrt(n) times slower). The heading error with updates every 0.05 s
