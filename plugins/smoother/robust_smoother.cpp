@@ -165,7 +165,8 @@ constexpr PassDefault kPassDefaults[] = {
     // robust's bias learning up to 2 rad/s and its wider start (0.3 rad) and heading clip (0.4) are for a
     // filter that has only the past: its bias at the start is the calibration's, wrong by up to 18 mrad/s in
     // motion. The restarted forward pass starts from the backward pass's bias, learnt over the whole recording;
-    // learning it again in fast motion made the fused attitude worse (phones 3.367 -> 3.667 at 2 rad/s).
+    // learning it again in fast motion made the fused attitude worse or no better (phones 3.367 -> 3.492 at
+    // robust's 3 / 1 rad/s, 3.362 at 1 / 0.5 rad/s; BROAD 1.957 with each).
     {"bias_max_rate", 0.2},
     {"init_attitude_sigma", 0.1},
 };
