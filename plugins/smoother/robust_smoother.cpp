@@ -162,10 +162,10 @@ constexpr PassDefault kPassDefaults[] = {
     // the other pass there, and widening each pass's heading made the fused attitude worse (phones 3.613 ->
     // 3.648, BROAD 13 trials 1.963 -> 2.030 at robust's 0.03 rad/sqrt(s)).
     {"mag_reject_noise", 0.0},
-    // robust's bias learning up to 2 rad/s and its wider start (0.3 rad) and heading clip (0.4) are for a
-    // filter that has only the past: its bias at the start is the calibration's, wrong by up to 18 mrad/s in
-    // motion. The restarted forward pass starts from the backward pass's bias, learnt over the whole recording;
-    // learning it again in fast motion made the fused attitude worse or no better (phones 3.367 -> 3.492 at
+    // robust's bias learning up to 3 rad/s (the tilt update's up to 1) and its wider start (0.3 rad) and heading clip
+    // (0.4) are for a filter that has only the past: its bias at the start is the calibration's, wrong by up to 18
+    // mrad/s in motion. The restarted forward pass starts from the backward pass's bias, learnt over the whole
+    // recording; learning it again in fast motion made the fused attitude worse or no better (phones 3.367 -> 3.492 at
     // robust's 3 / 1 rad/s, 3.362 at 1 / 0.5 rad/s; BROAD 1.957 with each).
     {"bias_max_rate", 0.2},
     {"init_attitude_sigma", 0.1},

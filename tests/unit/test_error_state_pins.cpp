@@ -148,29 +148,32 @@ TEST_CASE("robust's outputs are bitwise those recorded before the shared error-s
   // (no heading random walk while the field is rejected, the default before 0.03): the hashes of the code
   // before either, unchanged; then update_every 0.02 s with mag_reject_noise 0, recorded when update_every
   // became a default; then mag_reject_noise 0.03, recorded when it became a default; then the defaults, recorded
-  // when the bias became learnt in motion (bias_max_rate 2, init_attitude_sigma 0.3, mag_clip 0.4). Every case
-  // before that one carries the earlier values of those three (bias_max_rate 0.2, init_attitude_sigma 0.1,
-  // mag_clip 0.7), so that its hash stays the one recorded then.
+  // when the bias became learnt in motion (bias_max_rate 3, tilt_bias_max_rate 1, init_attitude_sigma 0.3,
+  // mag_clip 0.4). Every case before that one carries the earlier values (before_bias: bias_max_rate 0.2,
+  // init_attitude_sigma 0.1, mag_clip 0.7; the tilt limit, 1 rad/s, then never binds), so that its hash stays
+  // the one recorded then.
+  const auto before_bias = [](std::map<std::string, double> p) {
+    p.insert({{"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}});
+    return p;
+  };
   // clang-format off
   check_cases({
-    {"robust synthetic ENU", "robust", {{"update_every", 0.0}, {"mag_reject_noise", 0.0}, {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, false, 0x68a1e68bcc958d4full},
-    {"robust synthetic NED", "robust", {{"update_every", 0.0}, {"mag_reject_noise", 0.0}, {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_NED, false, 0x6b8f537a146f5d1cull},
-    {"robust synthetic 6axis", "robust", {{"mode", 1.0}, {"update_every", 0.0}, {"mag_reject_noise", 0.0}, {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, false, 0xc217874197b10e9aull},
+    {"robust synthetic ENU", "robust", before_bias({{"update_every", 0.0}, {"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, false, 0x68a1e68bcc958d4full},
+    {"robust synthetic NED", "robust", before_bias({{"update_every", 0.0}, {"mag_reject_noise", 0.0}}), ATT_FRAME_NED, false, 0x6b8f537a146f5d1cull},
+    {"robust synthetic 6axis", "robust", before_bias({{"mode", 1.0}, {"update_every", 0.0}, {"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, false, 0xc217874197b10e9aull},
     {"robust synthetic confirm, dip gate, fixed latency", "robust",
-     {{"mag_confirm", 1.0}, {"mag_dip_tol", 0.1}, {"mag_delay_auto", 0.0}, {"acc_rate_inflation", 0.01},
-      {"mag_rate_inflation", 0.01}, {"update_every", 0.0}, {"mag_reject_noise", 0.0},
-      {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, false, 0xf356829157a23618ull},
-    {"robust BROAD 01", "robust", {{"update_every", 0.0}, {"mag_reject_noise", 0.0}, {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, true, 0x4ddccbac73dbfcfeull},
-    {"robust synthetic ENU, update_every 0.02", "robust", {{"mag_reject_noise", 0.0}, {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, false, 0x06be8eebdd33b0f7ull},
-    {"robust synthetic NED, update_every 0.02", "robust", {{"mag_reject_noise", 0.0}, {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_NED, false, 0x5198968f4d1bd93full},
-    {"robust synthetic 6axis, update_every 0.02", "robust", {{"mode", 1.0}, {"mag_reject_noise", 0.0}, {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, false, 0x7423faa0fe08e259ull},
+     before_bias({{"mag_confirm", 1.0}, {"mag_dip_tol", 0.1}, {"mag_delay_auto", 0.0}, {"acc_rate_inflation", 0.01},
+      {"mag_rate_inflation", 0.01}, {"update_every", 0.0}, {"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, false, 0xf356829157a23618ull},
+    {"robust BROAD 01", "robust", before_bias({{"update_every", 0.0}, {"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, true, 0x4ddccbac73dbfcfeull},
+    {"robust synthetic ENU, update_every 0.02", "robust", before_bias({{"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, false, 0x06be8eebdd33b0f7ull},
+    {"robust synthetic NED, update_every 0.02", "robust", before_bias({{"mag_reject_noise", 0.0}}), ATT_FRAME_NED, false, 0x5198968f4d1bd93full},
+    {"robust synthetic 6axis, update_every 0.02", "robust", before_bias({{"mode", 1.0}, {"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, false, 0x7423faa0fe08e259ull},
     {"robust synthetic confirm, dip gate, fixed latency, update_every 0.02", "robust",
-     {{"mag_confirm", 1.0}, {"mag_dip_tol", 0.1}, {"mag_delay_auto", 0.0}, {"acc_rate_inflation", 0.01},
-      {"mag_rate_inflation", 0.01}, {"mag_reject_noise", 0.0},
-      {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, false, 0x8af6ed77cfce2c05ull},
-    {"robust BROAD 01, update_every 0.02", "robust", {{"mag_reject_noise", 0.0}, {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, true, 0x725661d50ef93b4bull},
-    {"robust synthetic ENU, mag_reject_noise 0.03", "robust", {{"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_ENU, false, 0x5bb687340b9d6673ull},
-    {"robust synthetic NED, mag_reject_noise 0.03", "robust", {{"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}}, ATT_FRAME_NED, false, 0xcb3aa833b9569f0cull},
+     before_bias({{"mag_confirm", 1.0}, {"mag_dip_tol", 0.1}, {"mag_delay_auto", 0.0}, {"acc_rate_inflation", 0.01},
+      {"mag_rate_inflation", 0.01}, {"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, false, 0x8af6ed77cfce2c05ull},
+    {"robust BROAD 01, update_every 0.02", "robust", before_bias({{"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, true, 0x725661d50ef93b4bull},
+    {"robust synthetic ENU, mag_reject_noise 0.03", "robust", before_bias({}), ATT_FRAME_ENU, false, 0x5bb687340b9d6673ull},
+    {"robust synthetic NED, mag_reject_noise 0.03", "robust", before_bias({}), ATT_FRAME_NED, false, 0xcb3aa833b9569f0cull},
     {"robust synthetic ENU, defaults", "robust", {}, ATT_FRAME_ENU, false, 0xe41383fa3476454full},
     {"robust synthetic NED, defaults", "robust", {}, ATT_FRAME_NED, false, 0xaa06b9b1e9033abdull},
     {"robust BROAD 01, defaults", "robust", {}, ATT_FRAME_ENU, true, 0x5edbfd7dec8a7307ull},
