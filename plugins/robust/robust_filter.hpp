@@ -20,6 +20,9 @@
 //          replay of the last 3 s; here the cheaper equivalent "mag_confirm", below).
 //   [H64]  P. J. Huber, "Robust estimation of a location parameter", Ann. Math. Statist. 35(1), 1964: an
 //          innovation clipped at c standard deviations bounds the influence of any one measurement.
+//   [TW13] G. Troni, L. L. Whitcomb, "Adaptive estimation of measurement bias in three-dimensional field
+//          sensors with angular-rate sensors", Robotics: Science and Systems 2013: a body-fixed sensor bias h
+//          from dm/dt = −ω × (m − h), without the attitude.
 //
 // Conventions: Hamilton, scalar first, q = q_world_from_body, ENU world (NED is the exact rotation of the
 // ENU filter's input and output), SI units, magnetometer in uT. Error state δx = [δθ_world; δb_body].
@@ -59,6 +62,11 @@
 //  11. While a magnetometer reading is not used (disturbed, waiting after a disturbance, out of range) the
 //      heading variance grows as a random walk (mag_reject_noise): the gyro's heading drifts faster during hand
 //      motion than its noise says, so the field pulls the heading back faster when it is used again.
+//  12. The magnetometer's residual hard-iron offset (what the calibration left, or a magnet the device carries)
+//      estimated online from the same kinematics, dm/dt + ω × m = ω × h ([TW13]; hard_iron.hpp: a
+//      regularised least squares over the windows of an undisturbed field, weighted down with the device's
+//      speed, since a field gradient crossed on a lever arm reads as an offset), and removed from every field
+//      sample before the gates and the heading update.
 // Optional, off by default: dip gate (mag_dip_tol), confirmation delay with dropping of the pending heading
 // measurements at a detected onset (mag_confirm, mag_bin), a fixed latency (mag_delay_auto off),
 // rate-dependent noise (acc_rate_inflation, mag_rate_inflation).
@@ -84,6 +92,7 @@
 #include <attitude/plugin_sdk.hpp>
 #include <cmath>
 
+#include "hard_iron.hpp"
 #include "held_readings.hpp"
 #include "mag_latency.hpp"
 
@@ -164,6 +173,13 @@ struct Params {
   double held_gyro_noise;      // rad/√s: attitude process noise while the gyro is held
   double update_every;         // s: tilt, zero-rate and heading updates at most this often; 0 = every sample
   double mag_reject_noise;     // rad/√s: heading random walk while the field is not used (rejected, waiting)
+  double hard_iron_prior;      // s (rad/s)²: zero prior's weight of the online hard-iron offset; 0 = off
+  double hard_iron_window;     // s: its finite difference of the field
+  double hard_iron_min_rate;   // rad/s: its windows' mean rate at least this ...
+  double hard_iron_max_rate;   // rad/s: ... and at most this
+  double hard_iron_norm_tol;   // uT: ... and their field (offset removed) within this of the reference norm
+  double hard_iron_speed;      // m/s: a window's weight is divided by 1 + (peak speed / this)²; 0 = off
+  double hard_iron_speed_tau;  // s: high-pass time constant of that speed (the integrated linear acceleration)
 };
 
 // 1 − e^(−dt/τ): the gain of a first-order low-pass over one step; 1 when τ = 0.
@@ -339,6 +355,33 @@ class Robust {
                      "after a disturbance, out of range): the gyro's heading drifts faster than its noise says "
                      "during hand motion, so the field corrects faster when it is used again; 0 = off",
                      rt),
+        sdk::real<P>(54, "hard_iron_prior", &P::hard_iron_prior, 5.0, 0.0, 1e9, "s (rad/s)^2",
+                     "the magnetometer's residual hard-iron offset h is estimated online from the kinematics of "
+                     "a constant field, dm/dt + w x m = w x h (no attitude or heading needed), and removed from "
+                     "every field sample; its zero prior weighs as this many seconds of turning at 1 rad/s about "
+                     "an axis perpendicular to it; 0 = off (no offset removed)",
+                     rt),
+        sdk::real<P>(55, "hard_iron_window", &P::hard_iron_window, 0.1, 0.001, 0.5, "s",
+                     "length of the hard-iron estimator's finite difference of the field", rt),
+        sdk::real<P>(56, "hard_iron_min_rate", &P::hard_iron_min_rate, 0.3, 0.0, 100.0, "rad/s",
+                     "the hard-iron estimator uses a window whose mean rate is at least this (a slower turn "
+                     "carries less of h than of the field's noise) ...",
+                     rt),
+        sdk::real<P>(57, "hard_iron_max_rate", &P::hard_iron_max_rate, 3.0, 0.0, 100.0, "rad/s",
+                     "... and at most this (the latency's error grows with the rate) ...", rt),
+        sdk::real<P>(58, "hard_iron_norm_tol", &P::hard_iron_norm_tol, 5.0, 0.0, 1e3, "uT",
+                     "... and whose field norm (the offset removed) is within this of the reference's, outside a "
+                     "disturbance (a local field's own gradient breaks dm/dt = -w x (m - h)); 0 = mag_norm_tol",
+                     rt),
+        sdk::real<P>(59, "hard_iron_speed", &P::hard_iron_speed, 0.2, 0.0, 1e3, "m/s",
+                     "a hard-iron window's weight is divided by 1 + (v / this)^2, v the peak speed of the "
+                     "high-passed velocity during it: a device carried on a lever arm through a field gradient "
+                     "sees the gradient as an offset, in proportion to its speed; 0 = off",
+                     rt),
+        sdk::real<P>(60, "hard_iron_speed_tau", &P::hard_iron_speed_tau, 0.5, 0.01, 1e3, "s",
+                     "high-pass time constant of that velocity (the linear acceleration integrated in the world "
+                     "frame): walking's steady speed carries no lever arm and is removed",
+                     rt),
     };
   }
 
@@ -379,6 +422,9 @@ class Robust {
     double clean_norm, clean_dip, clean_n;  // uT, rad: reference of the clean field, and its samples
     bool has_clean;
     robust_latency::Estimator lat;                     // magnetometer latency estimator
+    robust_hard_iron::Estimator hard_iron;             // residual hard-iron offset (hard_iron_prior)
+    V3 v_hp;                                           // m/s, ENU: high-passed velocity (hard_iron_speed)
+    double speed_peak;                                 // m/s: its peak norm since the last heading update
     robust_held::Track held_gyro, held_acc, held_mag;  // how long each sensor has been held (held_after)
     // Samples folded into the next measurement update (update_every): time since the last one; accelerometer
     // samples in a_lp; gyro readings at rest (their sum); magnetometer samples (their count and duration) and
@@ -475,6 +521,7 @@ class Robust {
       const robust_latency::V w{state.w.x, state.w.y, state.w.z}, m{r.mag.x, r.mag.y, r.mag.z};
       state.lat.add(latency_config(p), dt, w, mag_new ? &m : nullptr, state.has_ref ? state.ref_norm : 0.0);
     }
+    if (nine && p.hard_iron_prior > 0.0 && p.hard_iron_speed > 0.0) track_speed(p, acc_ok, r.accel, dt);
     freeze_bias_ = p.bias_max_rate > 0.0 && state.rate > p.bias_max_rate;
     // The measurement updates run when due (update_every), each on the samples folded in since the last one.
     const bool due = measurement_due(p, dt);
@@ -498,7 +545,8 @@ class Robust {
       const double n = state.mag_n, mdt = state.mag_dt;
       state.mag_n = 0.0;
       state.mag_dt = 0.0;
-      if (!update_mag(p, pm::v3(r.mag), mdt, n)) {  // rejected: the heading drifts unobserved meanwhile
+      const V3 m = p.hard_iron_prior > 0.0 ? remove_hard_iron(p, pm::v3(r.mag), mdt) : pm::v3(r.mag);
+      if (!update_mag(p, m, mdt, n)) {  // rejected: the heading drifts unobserved meanwhile
         out.status |= ATT_ST_MAG_REJECTED;
         grow_heading_covariance(p.mag_reject_noise * p.mag_reject_noise * mdt);
       }
@@ -532,6 +580,14 @@ class Robust {
     return std::clamp(e + p.mag_delay_offset, 0.0, 0.2);
   }
 
+  // The latency of the field's kinematics, without mag_delay_offset (the heading's compensation): the hard-iron
+  // estimator's windows pair the field with the rotation the body made when it was measured.
+  double kinematic_mag_latency(const Params &p) const {
+    if (!p.mag_delay_auto) return p.mag_delay;
+    const double e = state.lat.estimate(latency_config(p), -1.0);
+    return e < 0.0 ? p.mag_delay : std::clamp(e, 0.0, 0.2);
+  }
+
  private:
   using Outcome = esk::Tilt;
 
@@ -562,6 +618,64 @@ class Robust {
     c.min_info = p.mag_delay_min_info;
     c.every = p.mag_delay_every;
     return c;
+  }
+
+  static robust_hard_iron::Config hard_iron_config(const Params &p) {
+    robust_hard_iron::Config c;
+    c.prior = p.hard_iron_prior;
+    c.window = p.hard_iron_window;
+    c.min_rate = p.hard_iron_min_rate;
+    c.max_rate = p.hard_iron_max_rate;
+    c.speed_scale = p.hard_iron_speed;
+    return c;
+  }
+
+  // The field sample m (uT, body) into the hard-iron estimator, which stands for the w seconds since the last
+  // one; returns it with the estimated offset removed. A window is used when the field (offset removed) is
+  // undisturbed against the reference; its mean rate is that of the body's motion the field saw (the
+  // magnetometer's latency undone on the propagation history).
+  V3 remove_hard_iron(const Params &p, const V3 &m, double w) {
+    const robust_hard_iron::Config c = hard_iron_config(p);
+    auto &e = state.hard_iron;
+    const double T = e.push(c, state.t, {m.x, m.y, m.z}, state.speed_peak);
+    state.speed_peak = 0.0;
+    const double nm = pm::norm(m - V3{e.h[0], e.h[1], e.h[2]});
+    const double tol = p.hard_iron_norm_tol > 0.0 ? p.hard_iron_norm_tol : p.mag_norm_tol;
+    const bool calm = state.has_ref && !state.disturbed && std::isfinite(nm) && std::fabs(nm - state.ref_norm) <= tol;
+    if (T > 0.0 && calm) {
+      const double delay = kinematic_mag_latency(p);
+      V3 rot;
+      if (rotation_between(delay, delay + T, rot)) e.add(c, {rot.x / T, rot.y / T, rot.z / T}, w);
+    }
+    return m - V3{e.h[0], e.h[1], e.h[2]};
+  }
+
+  // The velocity's high-pass, v' = a_lin − v / hard_iron_speed_tau (ENU, the linear acceleration the specific
+  // force less gravity in the estimated attitude), and its peak speed since the last heading update. Without
+  // an accelerometer reading the velocity holds.
+  void track_speed(const Params &p, bool acc_ok, const att_vec3 &a, double dt) {
+    if (acc_ok) {
+      const V3 lin = pm::rotate(state.q, pm::v3(a)) - V3{0.0, 0.0, state.g};
+      const V3 v = state.v_hp + dt * (lin - (1.0 / p.hard_iron_speed_tau) * state.v_hp);
+      if (pm::finite(v)) state.v_hp = v;
+    }
+    state.speed_peak = std::fmax(state.speed_peak, pm::norm(state.v_hp));
+  }
+
+  // The body rotation vector (rad, summed; exact for the small steps of the window) over the propagation
+  // steps between `young` and `old` seconds ago; false when the history does not reach that far.
+  bool rotation_between(double young, double old, V3 &rot) const {
+    rot = V3{};
+    double age = 0.0;
+    for (int i = 0; i < state.hist_n; ++i) {
+      const auto k = static_cast<std::size_t>((state.hist_head - i + kHistory) % kHistory);
+      const double d = state.hist_dt[k];
+      const double lo = std::max(age, young), hi = std::min(age + d, old);
+      if (hi > lo && d > 0.0) rot = rot + ((hi - lo) / d) * state.hist_r[k];
+      age += d;
+      if (age >= old - 1e-12) return true;
+    }
+    return false;
   }
 
   bool start_from(const Params &p, const att_sample &r, bool gyro_ok, bool acc_ok, bool mag_ok) {

@@ -170,10 +170,11 @@ const int kRegistered = [] {
           ->Unit(benchmark::kMillisecond);
   // robust with its measurement updates at every sample (update_every 0, the default before 0.02 s), with its
   // latency estimator evaluating every window (mag_delay_every 0, the default before 0.02 s; README.md gives
-  // the accuracy of both), in 6-axis mode (no magnetometer, no estimator) and without the held-reading checks
-  // (held_after 0).
+  // the accuracy of both), in 6-axis mode (no magnetometer, no estimator), without the held-reading checks
+  // (held_after 0) and without the online hard-iron estimate (hard_iron_prior 0).
   if (registry().find("robust"))
-    for (const char *v : {"robust@update_every=0", "robust@mag_delay_every=0", "robust@mode=1", "robust@held_after=0"})
+    for (const char *v : {"robust@update_every=0", "robust@mag_delay_every=0", "robust@mode=1", "robust@held_after=0",
+                          "robust@hard_iron_prior=0"})
       benchmark::RegisterBenchmark((std::string("abi/") + v + "/per_sample").c_str(), abi_per_sample, std::string(v))
           ->Unit(benchmark::kMillisecond);
   for (int block : {64, 1024, 8192})

@@ -147,14 +147,19 @@ TEST_CASE("robust's outputs are bitwise those recorded before the shared error-s
   // update_every 0 (the measurement updates at every sample, the default before 0.02 s) and mag_reject_noise 0
   // (no heading random walk while the field is rejected, the default before 0.03): the hashes of the code
   // before either, unchanged; then update_every 0.02 s with mag_reject_noise 0, recorded when update_every
-  // became a default; then mag_reject_noise 0.03, recorded when it became a default; then the defaults, recorded
+  // became a default; then mag_reject_noise 0.03, recorded when it became a default; then the defaults recorded
   // when the bias became learnt in motion (bias_max_rate 3, tilt_bias_max_rate 1, init_attitude_sigma 0.3,
-  // mag_clip 0.4). Every case before that one carries the earlier values (before_bias: bias_max_rate 0.2,
-  // init_attitude_sigma 0.1, mag_clip 0.7; the tilt limit, 1 rad/s, then never binds), so that its hash stays
-  // the one recorded then.
-  const auto before_bias = [](std::map<std::string, double> p) {
-    p.insert({{"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}});
+  // mag_clip 0.4); then the defaults, recorded when the online hard-iron estimate became one (hard_iron_prior
+  // 5). Every case before carries the earlier values (before_bias: bias_max_rate 0.2, init_attitude_sigma 0.1,
+  // mag_clip 0.7, the tilt limit, 1 rad/s, then never binds; before_hard_iron: hard_iron_prior 0), so that its
+  // hash stays the one recorded then.
+  const auto before_hard_iron = [](std::map<std::string, double> p) {
+    p.insert({"hard_iron_prior", 0.0});
     return p;
+  };
+  const auto before_bias = [&](std::map<std::string, double> p) {
+    p.insert({{"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}});
+    return before_hard_iron(p);
   };
   // clang-format off
   check_cases({
@@ -174,9 +179,12 @@ TEST_CASE("robust's outputs are bitwise those recorded before the shared error-s
     {"robust BROAD 01, update_every 0.02", "robust", before_bias({{"mag_reject_noise", 0.0}}), ATT_FRAME_ENU, true, 0x725661d50ef93b4bull},
     {"robust synthetic ENU, mag_reject_noise 0.03", "robust", before_bias({}), ATT_FRAME_ENU, false, 0x5bb687340b9d6673ull},
     {"robust synthetic NED, mag_reject_noise 0.03", "robust", before_bias({}), ATT_FRAME_NED, false, 0xcb3aa833b9569f0cull},
-    {"robust synthetic ENU, defaults", "robust", {}, ATT_FRAME_ENU, false, 0xe41383fa3476454full},
-    {"robust synthetic NED, defaults", "robust", {}, ATT_FRAME_NED, false, 0xaa06b9b1e9033abdull},
-    {"robust BROAD 01, defaults", "robust", {}, ATT_FRAME_ENU, true, 0x5edbfd7dec8a7307ull},
+    {"robust synthetic ENU, bias learnt in motion", "robust", before_hard_iron({}), ATT_FRAME_ENU, false, 0xe41383fa3476454full},
+    {"robust synthetic NED, bias learnt in motion", "robust", before_hard_iron({}), ATT_FRAME_NED, false, 0xaa06b9b1e9033abdull},
+    {"robust BROAD 01, bias learnt in motion", "robust", before_hard_iron({}), ATT_FRAME_ENU, true, 0x5edbfd7dec8a7307ull},
+    {"robust synthetic ENU, defaults", "robust", {}, ATT_FRAME_ENU, false, 0x7b7f21ea05f9a9feull},
+    {"robust synthetic NED, defaults", "robust", {}, ATT_FRAME_NED, false, 0xef255de2610c187dull},
+    {"robust BROAD 01, defaults", "robust", {}, ATT_FRAME_ENU, true, 0xdb53add79da2b318ull},
   });
   // clang-format on
 }

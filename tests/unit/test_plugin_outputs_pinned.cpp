@@ -154,14 +154,22 @@ const std::map<std::string, uint64_t> &pinned() {
       {"renaudin ned data nomag", 0x8cbad10106b5466cull},
       {"renaudin ned given mag", 0x8eef6df5bf232bceull},
       {"renaudin ned given nomag", 0x8b2272edc64bde9cull},
-      {"robust enu data mag", 0xc9f4169c2174ff8cull},
+      {"robust enu data mag", 0xf8e901cd690bf1e3ull},
       {"robust enu data nomag", 0xac1cfbf1674c61e9ull},
-      {"robust enu given mag", 0xfe493bf25a0940f7ull},
+      {"robust enu given mag", 0xaeb4245f5c8fa4efull},
       {"robust enu given nomag", 0x402a6a78578782d1ull},
-      {"robust ned data mag", 0xe8b9e7f24b56bfedull},
+      {"robust ned data mag", 0x71be17d4b1dece0full},
       {"robust ned data nomag", 0x5813e34814477ee7ull},
-      {"robust ned given mag", 0x6c6d305dfe23a292ull},
+      {"robust ned given mag", 0x2b6bc17eb08d7adfull},
       {"robust ned given nomag", 0x3b978793cccf89dbull},
+      {"robust enu data mag hard_iron_prior=0", 0xc9f4169c2174ff8cull},
+      {"robust enu data nomag hard_iron_prior=0", 0xac1cfbf1674c61e9ull},
+      {"robust enu given mag hard_iron_prior=0", 0xfe493bf25a0940f7ull},
+      {"robust enu given nomag hard_iron_prior=0", 0x402a6a78578782d1ull},
+      {"robust ned data mag hard_iron_prior=0", 0xe8b9e7f24b56bfedull},
+      {"robust ned data nomag hard_iron_prior=0", 0x5813e34814477ee7ull},
+      {"robust ned given mag hard_iron_prior=0", 0x6c6d305dfe23a292ull},
+      {"robust ned given nomag hard_iron_prior=0", 0x3b978793cccf89dbull},
       {"robust enu data mag bias_max_rate=0.2", 0xc28cdfe49d5a30b6ull},
       {"robust enu data nomag bias_max_rate=0.2", 0xf3bbe6c4dec71dcbull},
       {"robust enu given mag bias_max_rate=0.2", 0xdb23b133180babd1ull},
@@ -296,10 +304,11 @@ TEST_CASE("every project filter's outputs are pinned bit for bit on synthetic in
   // robust with its measurement updates at every sample (its default before update_every 0.02 s) and no heading
   // random walk while the field is rejected (its default before mag_reject_noise 0.03): the hashes of that
   // code, unchanged; with update_every 0.02 s alone (the defaults before mag_reject_noise); and with the
-  // defaults before the bias was learnt in motion (bias_max_rate 0.2, init_attitude_sigma 0.1, mag_clip 0.7).
-  // Each carries those three earlier values too, so that its hashes stay the ones recorded then.
+  // defaults before the bias was learnt in motion (bias_max_rate 0.2, init_attitude_sigma 0.1, mag_clip 0.7); and
+  // with the defaults before the online hard-iron estimate (hard_iron_prior 0). Each carries the earlier values
+  // too (the hard iron off in all of them), so that its hashes stay the ones recorded then.
   const std::map<std::string, double> before_bias = {
-      {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}};
+      {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}, {"hard_iron_prior", 0.0}};
   auto with_before_bias = [&](std::map<std::string, double> p) {
     p.insert(before_bias.begin(), before_bias.end());
     return p;
@@ -307,6 +316,7 @@ TEST_CASE("every project filter's outputs are pinned bit for bit on synthetic in
   variants.push_back({"robust", with_before_bias({{"update_every", 0}, {"mag_reject_noise", 0}}), "update_every=0"});
   variants.push_back({"robust", with_before_bias({{"mag_reject_noise", 0}}), "mag_reject_noise=0"});
   variants.push_back({"robust", before_bias, "bias_max_rate=0.2"});
+  variants.push_back({"robust", {{"hard_iron_prior", 0.0}}, "hard_iron_prior=0"});
 
   int checked = 0, missing = 0, skipped = 0;
   for (const Variant &v : variants) {
