@@ -30,8 +30,8 @@ constexpr int kRing = 32;  // field samples kept (one per heading update: 0.64 s
 using V = std::array<double, 3>;
 
 struct Config {
-  double prior = 5.0;        // s (rad/s)²: λ, the zero prior's weight; 0 = off (h stays zero)
-  double window = 0.1;       // s: T, the finite difference's length
+  double prior = 2.0;        // s (rad/s)²: λ, the zero prior's weight; 0 = off (h stays zero)
+  double window = 0.04;      // s: T, the finite difference's length
   double min_rate = 0.3;     // rad/s: windows whose mean rate is below are not used
   double max_rate = 3.0;     // rad/s: nor those above (latency errors grow with the rate)
   double speed_scale = 0.2;  // m/s: a window's weight is divided by 1 + (v / speed_scale)²; 0 = off

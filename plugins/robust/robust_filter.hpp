@@ -223,7 +223,7 @@ class Robust {
                      "initial gyro-bias standard deviation per axis"),
         sdk::real<P>(6, "acc_noise", &P::acc_noise, 3.0, 1e-6, 100.0, "m/s^2",
                      "accelerometer error per axis at rest (an effective noise: the unmodelled errors of motion)", rt),
-        sdk::real<P>(7, "acc_inflation", &P::acc_inflation, 0.5, 0.0, 20.0, "1/sqrt(m/s^2)",
+        sdk::real<P>(7, "acc_inflation", &P::acc_inflation, 0.1, 0.0, 20.0, "1/sqrt(m/s^2)",
                      "noise inflation c with the departure of the low-passed specific force from g: "
                      "sigma_a exp(c sqrt(| |a_lp| - g |))",
                      rt),
@@ -239,7 +239,7 @@ class Robust {
                      rt),
         sdk::real<P>(12, "mag_noise", &P::mag_noise, 20.0, 1e-6, 1000.0, "uT",
                      "magnetometer error per axis; heading noise mag_noise / |m horizontal|", rt),
-        sdk::real<P>(13, "mag_inflation", &P::mag_inflation, 25.0, 0.0, 1000.0, "",
+        sdk::real<P>(13, "mag_inflation", &P::mag_inflation, 15.0, 0.0, 1000.0, "",
                      "magnetometer noise inflation k: sqrt(mag_noise^2 + (k (|m| - |m_ref|))^2)", rt),
         sdk::real<P>(14, "mag_rate_inflation", &P::mag_rate_inflation, 0.0, 0.0, 10.0, "s",
                      "heading noise added in quadrature: this times the angular rate |w| (rad)", rt),
@@ -355,13 +355,13 @@ class Robust {
                      "after a disturbance, out of range): the gyro's heading drifts faster than its noise says "
                      "during hand motion, so the field corrects faster when it is used again; 0 = off",
                      rt),
-        sdk::real<P>(54, "hard_iron_prior", &P::hard_iron_prior, 5.0, 0.0, 1e9, "s (rad/s)^2",
+        sdk::real<P>(54, "hard_iron_prior", &P::hard_iron_prior, 2.0, 0.0, 1e9, "s (rad/s)^2",
                      "the magnetometer's residual hard-iron offset h is estimated online from the kinematics of "
                      "a constant field, dm/dt + w x m = w x h (no attitude or heading needed), and removed from "
                      "every field sample; its zero prior weighs as this many seconds of turning at 1 rad/s about "
                      "an axis perpendicular to it; 0 = off (no offset removed)",
                      rt),
-        sdk::real<P>(55, "hard_iron_window", &P::hard_iron_window, 0.1, 0.001, 0.5, "s",
+        sdk::real<P>(55, "hard_iron_window", &P::hard_iron_window, 0.04, 0.001, 0.5, "s",
                      "length of the hard-iron estimator's finite difference of the field", rt),
         sdk::real<P>(56, "hard_iron_min_rate", &P::hard_iron_min_rate, 0.3, 0.0, 100.0, "rad/s",
                      "the hard-iron estimator uses a window whose mean rate is at least this (a slower turn "
@@ -378,7 +378,7 @@ class Robust {
                      "high-passed velocity during it: a device carried on a lever arm through a field gradient "
                      "sees the gradient as an offset, in proportion to its speed; 0 = off",
                      rt),
-        sdk::real<P>(60, "hard_iron_speed_tau", &P::hard_iron_speed_tau, 0.5, 0.01, 1e3, "s",
+        sdk::real<P>(60, "hard_iron_speed_tau", &P::hard_iron_speed_tau, 1.0, 0.01, 1e3, "s",
                      "high-pass time constant of that velocity (the linear acceleration integrated in the world "
                      "frame): walking's steady speed carries no lever arm and is removed",
                      rt),

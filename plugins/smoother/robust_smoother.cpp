@@ -169,9 +169,13 @@ constexpr PassDefault kPassDefaults[] = {
     // robust's 3 / 1 rad/s, 3.362 at 1 / 0.5 rad/s; BROAD 1.957 with each).
     {"bias_max_rate", 0.2},
     {"init_attitude_sigma", 0.1},
-    // robust's online hard-iron estimate off in the passes: on at robust's defaults it measured phones 3.367 ->
-    // 3.299 and BROAD 1.957 -> 1.983, not cross-validated here; the passes keep their results.
+    // robust's online hard-iron estimate off in the passes (on, at robust's defaults of its introduction, it
+    // measured phones 3.367 -> 3.299 and BROAD 1.957 -> 1.983, not cross-validated here), and robust's noise
+    // inflations chosen with it (acc_inflation 0.1, mag_inflation 15) left at the passes' 0.5 and 25: the
+    // passes keep their results.
     {"hard_iron_prior", 0.0},
+    {"acc_inflation", 0.5},
+    {"mag_inflation", 25.0},
 };
 
 class RobustSmoother {

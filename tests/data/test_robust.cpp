@@ -80,7 +80,7 @@ TEST_CASE("robust and every filter on BROAD, 9D and 6D", "[broad][robust]") {
     {"renaudin", {{3.565, 11.356, 8.785}, {3.282, 7.899, 6.509}, {1.393, 8.167, 5.905}, {0.687, 12.872, 8.715}}},
     {"vqf",     {{1.986, 4.077, 4.042}, {1.893, 3.699, 3.858}, {0.599, 1.716, 1.206}, {0.599, 1.716, 1.206}}},
     {"mekf",    {{1.169, 3.789, 1.823}, {0.976, 3.337, 1.286}, {0.643, 1.796, 1.292}, {0.643, 1.796, 1.292}}},
-    {"robust",  {{1.729, 3.283, 2.083}, {1.491, 2.421, 1.178}, {0.876, 2.218, 1.718}, {0.876, 2.218, 1.718}}},
+    {"robust",  {{1.545, 3.454, 2.163}, {1.296, 2.786, 1.426}, {0.842, 2.040, 1.626}, {0.842, 2.040, 1.626}}},
   };
   // clang-format on
   const double tol = 0.01;
@@ -126,9 +126,9 @@ TEST_CASE("robust and the filters outside the benchmark on the six phone recordi
   // calibration) per recording: robust is below it on all six. These six are the recordings the first
   // defaults were chosen on; the bias learnt in motion (chosen on the 84 of the development set,
   // plugins/robust/README.md) made all six worse and Nexus 5 Dist texting rose above MichelObsF (7.964
-  // against 7.464); the online hard-iron estimate brings it to 6.351 (the others: 2.702 / 3.797 / 2.864 /
-  // 3.632 / 1.998 before it). The best reference score per recording (bar) is printed: robust is below it on
-  // five (not swinging, Madgwick's 3.556).
+  // against 7.464); the online hard-iron estimate, with the noise inflations chosen with it, brings it to
+  // 6.342 (the others: 2.702 / 3.797 / 2.864 / 3.632 / 1.998 before it). The best reference score per
+  // recording (bar) is printed: robust is below it on five (not phoning, EKF's 2.943).
   const std::map<std::string, double> michel = {
       {"Thibaud_iPhone5_NoDist_Texting", 3.4346},   {"Thibaud_Nexus5_Dist_Texting", 7.4639},
       {"Thibaud_Nexus5_NoDist_BackPocket", 4.1440}, {"Thibaud_Nexus5_NoDist_Phoning", 3.1536},
@@ -140,7 +140,7 @@ TEST_CASE("robust and the filters outside the benchmark on the six phone recordi
       {"Thibaud_Nexus5_NoDist_Swinging", 3.5555},   {"Thibaud_Nexus5_NoDist_Texting", 2.7250}};
   // clang-format off
   const std::map<std::string, std::map<std::string, double>> expect = {
-    {"robust", {{"Thibaud_Nexus5_Dist_Texting", 6.351}, {"Thibaud_Nexus5_NoDist_BackPocket", 4.001}, {"Thibaud_Nexus5_NoDist_Phoning", 2.825}, {"Thibaud_Nexus5_NoDist_Swinging", 3.619}, {"Thibaud_Nexus5_NoDist_Texting", 1.980}, {"Thibaud_iPhone5_NoDist_Texting", 2.712}}},
+    {"robust", {{"Thibaud_Nexus5_Dist_Texting", 6.342}, {"Thibaud_Nexus5_NoDist_BackPocket", 4.075}, {"Thibaud_Nexus5_NoDist_Phoning", 2.986}, {"Thibaud_Nexus5_NoDist_Swinging", 3.463}, {"Thibaud_Nexus5_NoDist_Texting", 1.999}, {"Thibaud_iPhone5_NoDist_Texting", 2.733}}},
     {"vqf", {{"Thibaud_Nexus5_Dist_Texting", 4.95419}, {"Thibaud_Nexus5_NoDist_BackPocket", 5.42191}, {"Thibaud_Nexus5_NoDist_Phoning", 3.86615}, {"Thibaud_Nexus5_NoDist_Swinging", 5.01127}, {"Thibaud_Nexus5_NoDist_Texting", 3.3702}, {"Thibaud_iPhone5_NoDist_Texting", 5.27613}}},
     {"mekf", {{"Thibaud_Nexus5_Dist_Texting", 12.3492}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.04068}, {"Thibaud_Nexus5_NoDist_Phoning", 4.08831}, {"Thibaud_Nexus5_NoDist_Swinging", 4.02715}, {"Thibaud_Nexus5_NoDist_Texting", 4.12154}, {"Thibaud_iPhone5_NoDist_Texting", 3.97950}}},
     {"martin", {{"Thibaud_Nexus5_Dist_Texting", 18.279}, {"Thibaud_Nexus5_NoDist_BackPocket", 6.139}, {"Thibaud_Nexus5_NoDist_Phoning", 3.839}, {"Thibaud_Nexus5_NoDist_Swinging", 7.538}, {"Thibaud_Nexus5_NoDist_Texting", 3.531}, {"Thibaud_iPhone5_NoDist_Texting", 4.283}}},
@@ -167,7 +167,7 @@ TEST_CASE("robust and the filters outside the benchmark on the six phone recordi
 
 // The development set (tools/dev-datasets.sh): robust at its defaults against MichelObsF's reference scores
 // (MichelObsExtmagWtRep, 100 Hz, own calibration) in every group of the manifest, and its mean below the
-// issue's 4.5. Measured: mean 4.463 (MichelObsF 5.904; 4.709 before the online hard-iron estimate, 5.072
+// issue's 4.5. Measured: mean 4.393 (MichelObsF 5.904; 4.709 before the online hard-iron estimate, 5.072
 // before the bias was learnt in motion, 5.062 before mag_reject_noise 0.03, 5.059 before update_every 0.02 s).
 TEST_CASE("robust below MichelObsF in every group of the development set", "[tyrex][robust][dev]") {
   const std::string dev = tyrex_dev();
@@ -225,7 +225,7 @@ TEST_CASE("robust below MichelObsF in every group of the development set", "[tyr
   }
   INFO(table.str());
   CHECK(count["all"] == 84);
-  CHECK(sum["all"].first / 84 == Approx(4.463).margin(0.01));
+  CHECK(sum["all"].first / 84 == Approx(4.393).margin(0.01));
   CHECK(sum["all"].first / 84 < 4.5);
   for (const auto &[gname, v] : sum) {
     INFO(gname);
@@ -264,7 +264,7 @@ TEST_CASE("robust on the BROAD trials of mat/ against VQF", "[broad][robust][dev
   REQUIRE(count["undisturbed"] + count["disturbed"] == 13);
   const double mean = sum["all_trials"].first / 13, vqf_mean = sum["all_trials"].second / 13;
   INFO("mean robust " << mean << ", VQF " << vqf_mean);
-  CHECK(mean == Approx(2.278).margin(0.01));
+  CHECK(mean == Approx(2.144).margin(0.01));
   CHECK(mean <= 0.9 * vqf_mean);
   for (const char *gname : {"undisturbed", "disturbed"}) {
     INFO(gname);

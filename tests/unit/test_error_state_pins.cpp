@@ -150,11 +150,12 @@ TEST_CASE("robust's outputs are bitwise those recorded before the shared error-s
   // became a default; then mag_reject_noise 0.03, recorded when it became a default; then the defaults recorded
   // when the bias became learnt in motion (bias_max_rate 3, tilt_bias_max_rate 1, init_attitude_sigma 0.3,
   // mag_clip 0.4); then the defaults, recorded when the online hard-iron estimate became one (hard_iron_prior
-  // 5). Every case before carries the earlier values (before_bias: bias_max_rate 0.2, init_attitude_sigma 0.1,
-  // mag_clip 0.7, the tilt limit, 1 rad/s, then never binds; before_hard_iron: hard_iron_prior 0), so that its
-  // hash stays the one recorded then.
+  // 5, with acc_inflation 0.1 and mag_inflation 15). Every case before carries the earlier values (before_bias:
+  // bias_max_rate 0.2, init_attitude_sigma 0.1, mag_clip 0.7, the tilt limit, 1 rad/s, then never binds;
+  // before_hard_iron: hard_iron_prior 0, acc_inflation 0.5, mag_inflation 25), so that its hash stays the one
+  // recorded then.
   const auto before_hard_iron = [](std::map<std::string, double> p) {
-    p.insert({"hard_iron_prior", 0.0});
+    p.insert({{"hard_iron_prior", 0.0}, {"acc_inflation", 0.5}, {"mag_inflation", 25.0}});
     return p;
   };
   const auto before_bias = [&](std::map<std::string, double> p) {
@@ -182,9 +183,9 @@ TEST_CASE("robust's outputs are bitwise those recorded before the shared error-s
     {"robust synthetic ENU, bias learnt in motion", "robust", before_hard_iron({}), ATT_FRAME_ENU, false, 0xe41383fa3476454full},
     {"robust synthetic NED, bias learnt in motion", "robust", before_hard_iron({}), ATT_FRAME_NED, false, 0xaa06b9b1e9033abdull},
     {"robust BROAD 01, bias learnt in motion", "robust", before_hard_iron({}), ATT_FRAME_ENU, true, 0x5edbfd7dec8a7307ull},
-    {"robust synthetic ENU, defaults", "robust", {}, ATT_FRAME_ENU, false, 0x7b7f21ea05f9a9feull},
-    {"robust synthetic NED, defaults", "robust", {}, ATT_FRAME_NED, false, 0xef255de2610c187dull},
-    {"robust BROAD 01, defaults", "robust", {}, ATT_FRAME_ENU, true, 0xdb53add79da2b318ull},
+    {"robust synthetic ENU, defaults", "robust", {}, ATT_FRAME_ENU, false, 0xac3fe7dedaee31e8ull},
+    {"robust synthetic NED, defaults", "robust", {}, ATT_FRAME_NED, false, 0x36e5db998b3afe5bull},
+    {"robust BROAD 01, defaults", "robust", {}, ATT_FRAME_ENU, true, 0x6f187d21366b0d14ull},
   });
   // clang-format on
 }

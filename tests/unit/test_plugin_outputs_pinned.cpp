@@ -154,14 +154,14 @@ const std::map<std::string, uint64_t> &pinned() {
       {"renaudin ned data nomag", 0x8cbad10106b5466cull},
       {"renaudin ned given mag", 0x8eef6df5bf232bceull},
       {"renaudin ned given nomag", 0x8b2272edc64bde9cull},
-      {"robust enu data mag", 0xf8e901cd690bf1e3ull},
-      {"robust enu data nomag", 0xac1cfbf1674c61e9ull},
-      {"robust enu given mag", 0xaeb4245f5c8fa4efull},
-      {"robust enu given nomag", 0x402a6a78578782d1ull},
-      {"robust ned data mag", 0x71be17d4b1dece0full},
-      {"robust ned data nomag", 0x5813e34814477ee7ull},
-      {"robust ned given mag", 0x2b6bc17eb08d7adfull},
-      {"robust ned given nomag", 0x3b978793cccf89dbull},
+      {"robust enu data mag", 0x430be03909feab6cull},
+      {"robust enu data nomag", 0x6a024891f6fd77f3ull},
+      {"robust enu given mag", 0xf4d8a7cda517340cull},
+      {"robust enu given nomag", 0xa9dd9aa37a449965ull},
+      {"robust ned data mag", 0xe4c6034e0b4528c0ull},
+      {"robust ned data nomag", 0x4c0a6630492d5972ull},
+      {"robust ned given mag", 0xf57c2ce61a6e3d12ull},
+      {"robust ned given nomag", 0x728ccfa84d0625f4ull},
       {"robust enu data mag hard_iron_prior=0", 0xc9f4169c2174ff8cull},
       {"robust enu data nomag hard_iron_prior=0", 0xac1cfbf1674c61e9ull},
       {"robust enu given mag hard_iron_prior=0", 0xfe493bf25a0940f7ull},
@@ -305,10 +305,12 @@ TEST_CASE("every project filter's outputs are pinned bit for bit on synthetic in
   // random walk while the field is rejected (its default before mag_reject_noise 0.03): the hashes of that
   // code, unchanged; with update_every 0.02 s alone (the defaults before mag_reject_noise); and with the
   // defaults before the bias was learnt in motion (bias_max_rate 0.2, init_attitude_sigma 0.1, mag_clip 0.7); and
-  // with the defaults before the online hard-iron estimate (hard_iron_prior 0). Each carries the earlier values
-  // too (the hard iron off in all of them), so that its hashes stay the ones recorded then.
-  const std::map<std::string, double> before_bias = {
-      {"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1}, {"mag_clip", 0.7}, {"hard_iron_prior", 0.0}};
+  // with the defaults before the online hard-iron estimate (hard_iron_prior 0, and the noise inflations chosen
+  // with it at their earlier acc_inflation 0.5, mag_inflation 25). Each carries the earlier values too (the hard
+  // iron off in all of them), so that its hashes stay the ones recorded then.
+  const std::map<std::string, double> before_bias = {{"bias_max_rate", 0.2}, {"init_attitude_sigma", 0.1},
+                                                     {"mag_clip", 0.7},      {"hard_iron_prior", 0.0},
+                                                     {"acc_inflation", 0.5}, {"mag_inflation", 25.0}};
   auto with_before_bias = [&](std::map<std::string, double> p) {
     p.insert(before_bias.begin(), before_bias.end());
     return p;
@@ -316,7 +318,8 @@ TEST_CASE("every project filter's outputs are pinned bit for bit on synthetic in
   variants.push_back({"robust", with_before_bias({{"update_every", 0}, {"mag_reject_noise", 0}}), "update_every=0"});
   variants.push_back({"robust", with_before_bias({{"mag_reject_noise", 0}}), "mag_reject_noise=0"});
   variants.push_back({"robust", before_bias, "bias_max_rate=0.2"});
-  variants.push_back({"robust", {{"hard_iron_prior", 0.0}}, "hard_iron_prior=0"});
+  variants.push_back(
+      {"robust", {{"hard_iron_prior", 0.0}, {"acc_inflation", 0.5}, {"mag_inflation", 25.0}}, "hard_iron_prior=0"});
 
   int checked = 0, missing = 0, skipped = 0;
   for (const Variant &v : variants) {

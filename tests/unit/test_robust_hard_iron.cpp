@@ -147,8 +147,9 @@ TEST_CASE("robust hard iron: rate limits and the speed weighting", "[robust][har
 // holds still for 60 s, with a 5 uT body-frame offset that points east at the end (perpendicular to the turn
 // axis, so the turn makes it observable). Held still, the uncorrected field's heading is off by
 // atan(5 / 22.78) = 12.4°, and the filter's heading goes there (over the last 30 s: above 8°). The online
-// estimate has learnt the offset in the turn (90 s at 0.6 rad/s: 32 s (rad/s)² against the prior's 5, so
-// 87 % of it): below a quarter of that (measured 1.5°).
+// estimate has learnt the offset in the turn (90 s at 0.6 rad/s: 32 s (rad/s)² against the prior's 2, so
+// 94 % of it): the 6 % left, 0.3 uT, turns the heading by at most atan(0.3 / 22.78) = 0.75°; below 1°
+// (measured 0.6°).
 TEST_CASE("robust hard iron: the online offset removes the heading error a hard iron causes", "[robust][hard_iron]") {
   SyntheticSpec spec;
   spec.q0 = from_euler_zyx(0.2, 0.3, 0.0);
@@ -178,5 +179,5 @@ TEST_CASE("robust hard iron: the online offset removes the heading error a hard 
   INFO("heading error over the last 30 s: hard iron off " << h_off << " deg, on " << h_on << " deg");
   CHECK(h_off > 8.0);
   CHECK(h_off < 12.5);
-  CHECK(h_on < 0.25 * h_off);
+  CHECK(h_on < 1.0);
 }

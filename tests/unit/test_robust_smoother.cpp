@@ -95,7 +95,7 @@ double small_angle(const Quat &a, const Quat &b) {
 // With the output of the forward pass alone, no lead and no restart, the smoother is robust (gyro_delay 0, and
 // the defaults the smoother's passes have apart from robust's: mag_new_time 0, mag_ref_tau 100 s, mag_norm_tol
 // 10 uT, mag_clip 0.35, acc_noise 2 m/s^2, update_every 0, bias_max_rate 0.2, init_attitude_sigma 0.1,
-// hard_iron_prior 0) bitwise: the forward pass is robust's filter class,
+// hard_iron_prior 0, acc_inflation 0.5, mag_inflation 25) bitwise: the forward pass is robust's filter class,
 // continued across calls, untouched by the smoother (no held readings in this recording).
 TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoother]") {
   const Recording r = synthesize(moving_spec());
@@ -109,7 +109,9 @@ TEST_CASE("robust-smoother: its forward pass is robust, bitwise", "[robust][smoo
                              {"update_every", 0.0},
                              {"bias_max_rate", 0.2},
                              {"init_attitude_sigma", 0.1},
-                             {"hard_iron_prior", 0.0}},
+                             {"hard_iron_prior", 0.0},
+                             {"acc_inflation", 0.5},
+                             {"mag_inflation", 25.0}},
                             r);
   const auto b =
       outputs_of("robust-smoother", {{"gyro_delay", 0.0}, {"smooth_output", 1.0}, {"smooth_restart", 0.0}}, r);
