@@ -572,24 +572,23 @@ class Robust {
     write(p, out);
   }
 
-  // The magnetometer latency in use: the online estimate once known, mag_delay before (or when off).
-  double mag_latency(const Params &p) const {
-    if (!p.mag_delay_auto) return p.mag_delay;
-    const double e = state.lat.estimate(latency_config(p), -1.0);
-    if (e < 0.0) return p.mag_delay;
-    return std::clamp(e + p.mag_delay_offset, 0.0, 0.2);
-  }
+  // The magnetometer latency in use: the online estimate plus mag_delay_offset once known, mag_delay before (or
+  // when off).
+  double mag_latency(const Params &p) const { return mag_latency_plus(p, p.mag_delay_offset); }
 
   // The latency of the field's kinematics, without mag_delay_offset (the heading's compensation): the hard-iron
   // estimator's windows pair the field with the rotation the body made when it was measured.
-  double kinematic_mag_latency(const Params &p) const {
-    if (!p.mag_delay_auto) return p.mag_delay;
-    const double e = state.lat.estimate(latency_config(p), -1.0);
-    return e < 0.0 ? p.mag_delay : std::clamp(e, 0.0, 0.2);
-  }
+  double kinematic_mag_latency(const Params &p) const { return mag_latency_plus(p, 0.0); }
 
  private:
   using Outcome = esk::Tilt;
+
+  // The online latency estimate plus `offset` (s), clamped to [0, 0.2] s, once known; mag_delay before (or off).
+  double mag_latency_plus(const Params &p, double offset) const {
+    if (!p.mag_delay_auto) return p.mag_delay;
+    const double e = state.lat.estimate(latency_config(p), -1.0);
+    return e < 0.0 ? p.mag_delay : std::clamp(e + offset, 0.0, 0.2);
+  }
 
   // Starts again from this sample (TRIAD or the tilt); the reference field and gravity stay.
   void restart_from(const Params &p, const att_sample &r, bool gyro_ok, bool acc_ok, bool mag_ok) {
